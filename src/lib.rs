@@ -61,6 +61,7 @@ pub mod error;
 pub mod ident;
 pub mod io;
 pub mod lti;
+#[cfg(feature = "plot")]
 pub mod paper;
 pub mod plot;
 pub mod progress;

@@ -35,7 +35,8 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Which entries of the 2×6 gain may be non-zero.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum GainStructure {
     /// U_Vx from (x_L, ẋ_L, ΔP_Vx) only, U_Vy from (y_L, ẏ_L, ΔP_Vy) only.
