@@ -16,7 +16,6 @@ use super::balance::balance_in_place;
 use super::hessenberg::hessenberg;
 use super::state_space::StateSpace;
 use crate::error::{Error, Result};
-use faer::linalg::solvers::Solve;
 use faer::Mat;
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -339,6 +338,11 @@ impl StateSpace {
 /// so that the conditioning test measures the problem, not the units of the states (metres
 /// beside pascals would otherwise make a well-posed solve look singular).
 pub fn eval_dense(sys: &StateSpace, s: Complex64) -> Result<Mat<Complex64>> {
+    eval_dense_par(sys, s, faer::get_global_parallelism())
+}
+
+/// [`eval_dense`] with faer's parallelism given explicitly (sweeps pass `Par::Seq`).
+pub fn eval_dense_par(sys: &StateSpace, s: Complex64, par: faer::Par) -> Result<Mat<Complex64>> {
     let n = sys.n_states();
     let mut ab = sys.a.clone();
     let t = super::balance::balance_in_place(&mut ab);
@@ -353,7 +357,7 @@ pub fn eval_dense(sys: &StateSpace, s: Complex64) -> Result<Mat<Complex64>> {
     let rhs = Mat::<Complex64>::from_fn(n, sys.n_inputs(), |i, j| {
         Complex64::new(sys.b[(i, j)] / t[i], 0.0)
     });
-    let x = m_mat.partial_piv_lu().solve(&rhs);
+    let x = super::dense::lu_solve(m_mat.as_ref(), rhs.as_ref(), par);
     let (nm, nx, nb) = (cnorm_inf(&m_mat), cnorm_inf(&x), cnorm_inf(&rhs));
     if !(nx.is_finite()) || (nb > 0.0 && nm * nx / nb > CONDITION_LIMIT) {
         return Err(Error::numerical(
@@ -396,10 +400,15 @@ fn cnorm_inf(m: &Mat<Complex64>) -> f64 {
 /// Solve the real system A X = B by LU with partial pivoting; `None` if A is singular
 /// (non-finite result or relative residual above 1e-8).
 pub fn solve_dense_real(a: &Mat<f64>, b: &Mat<f64>) -> Option<Mat<f64>> {
+    solve_dense_real_par(a, b, faer::get_global_parallelism())
+}
+
+/// [`solve_dense_real`] with faer's parallelism given explicitly (the sweeps pass `Par::Seq`).
+pub fn solve_dense_real_par(a: &Mat<f64>, b: &Mat<f64>, par: faer::Par) -> Option<Mat<f64>> {
     if a.nrows() == 0 {
         return Some(b.clone());
     }
-    let x = a.partial_piv_lu().solve(b);
+    let x = super::dense::lu_solve(a.as_ref(), b.as_ref(), par);
     for j in 0..x.ncols() {
         for i in 0..x.nrows() {
             if !x[(i, j)].is_finite() {

@@ -3,6 +3,7 @@
 //! - [`state_space`]: [`StateSpace`] `ẋ = A x + B u, y = C x + D u`; poles, DC gain,
 //!   output feedback, output selection.
 //! - [`balance`]: exact (power-of-two) diagonal balancing of A.
+//! - [`dense`]: LU solve and eigen-decomposition with faer's parallelism passed explicitly.
 //! - [`hessenberg`]: orthogonal Hessenberg reduction A = Q H Qᵀ (Householder).
 //! - [`freq_response`]: frequency response at many frequencies in O(n²) per frequency on the
 //!   Hessenberg form (Laub 1981), with a backward-error check and a dense fallback.
@@ -12,6 +13,7 @@
 //! - [`file`](mod@file): models as JSON files for other tools (python-control, MATLAB) and versioning.
 
 pub mod balance;
+pub mod dense;
 pub mod discrete;
 pub mod file;
 pub mod freq_response;

@@ -121,10 +121,14 @@ impl StateSpace {
     /// A is first balanced by an exact power-of-two similarity ([`super::balance`]), which
     /// matters for physical models whose states differ by many orders of magnitude.
     pub fn poles(&self) -> Result<Vec<Complex64>> {
+        self.poles_par(faer::get_global_parallelism())
+    }
+
+    /// [`StateSpace::poles`] with faer's parallelism given explicitly (sweeps pass `Par::Seq`).
+    pub fn poles_par(&self, par: faer::Par) -> Result<Vec<Complex64>> {
         let mut a = self.a.clone();
         super::balance::balance_in_place(&mut a);
-        let mut ev = a
-            .eigenvalues()
+        let mut ev = super::dense::eigenvalues_real(a.as_ref(), par)
             .map_err(|e| Error::numerical("eigenvalues of A", format!("{e:?}")))?;
         ev.sort_by(|x, y| {
             x.norm()

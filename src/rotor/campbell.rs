@@ -7,7 +7,7 @@
 //! The speeds are solved in parallel (rayon; faer runs sequentially inside each task), the
 //! tracking is a cheap sequential pass afterwards.
 
-use super::modal::{mac, modes_at, Mode, Whirl};
+use super::modal::{mac, modes_at_par, Mode, Whirl};
 use super::model::RotorModel;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
@@ -55,11 +55,11 @@ pub fn campbell(
     if !speeds_hz.iter().all(|s| s.is_finite()) || !speeds_hz.windows(2).all(|w| w[1] > w[0]) {
         return Err(Error::invalid("speeds", "must be finite and strictly increasing"));
     }
-    faer::set_global_parallelism(faer::Par::Seq);
+    // Speeds in parallel; each speed's factorisations sequential (no nested parallelism).
     let per_speed: Vec<Vec<Mode>> = speeds_hz
         .par_iter()
         .map(|&s| {
-            let mut m = modes_at(model, 2.0 * PI * s)?;
+            let mut m = modes_at_par(model, 2.0 * PI * s, faer::Par::Seq)?;
             m.truncate(n_modes + SPARE_MODES);
             progress.inc(1);
             Ok(m)

@@ -15,7 +15,7 @@
 use super::model::RotorModel;
 use crate::error::{Error, Result};
 use crate::lti::balance::balance_in_place;
-use crate::lti::freq_response::solve_dense_real;
+use crate::lti::freq_response::solve_dense_real_par;
 use faer::Mat;
 use num_complex::Complex64;
 use serde::Serialize;
@@ -133,6 +133,11 @@ pub fn classify_whirl(model: &RotorModel, shape: &[Complex64]) -> Whirl {
 /// All underdamped modes (Im λ > 0) at spin speed `speed_rad_s`, sorted by damped frequency.
 /// Overdamped (real) eigenvalues and rigid-body zeros are not modes and are left out.
 pub fn modes_at(model: &RotorModel, speed_rad_s: f64) -> Result<Vec<Mode>> {
+    modes_at_par(model, speed_rad_s, faer::get_global_parallelism())
+}
+
+/// [`modes_at`] with faer's parallelism given explicitly (sweeps over speeds pass `Par::Seq`).
+pub(crate) fn modes_at_par(model: &RotorModel, speed_rad_s: f64, par: faer::Par) -> Result<Vec<Mode>> {
     if !speed_rad_s.is_finite() {
         return Err(Error::invalid(
             "speed",
@@ -149,7 +154,7 @@ pub fn modes_at(model: &RotorModel, speed_rad_s: f64) -> Result<Vec<Mode>> {
             rhs[(i, f + j)] = p[(i, j)];
         }
     }
-    let minv = solve_dense_real(&model.mass, &rhs)
+    let minv = solve_dense_real_par(&model.mass, &rhs, par)
         .ok_or_else(|| Error::numerical("modal analysis", "the mass matrix M is singular"))?;
     let a = Mat::<f64>::from_fn(2 * f, 2 * f, |i, j| {
         if i < f {
@@ -166,11 +171,8 @@ pub fn modes_at(model: &RotorModel, speed_rad_s: f64) -> Result<Vec<Mode>> {
     // shaft), which costs the unbalanced QR algorithm most of its digits
     let mut a = a;
     let d = balance_in_place(&mut a);
-    let evd = a
-        .eigen()
+    let (s, u) = crate::lti::dense::eigen_real(a.as_ref(), par)
         .map_err(|e| Error::numerical("modal analysis", format!("eigen-decomposition failed: {e:?}")))?;
-    let s = evd.S();
-    let u = evd.U();
     let lam_scale = (0..2 * f).map(|k| s[k].norm()).fold(0.0, f64::max).max(1e-300);
     let translations: Vec<usize> = whirl_probes(model).iter().flat_map(|&(a, b)| [a, b]).collect();
     let mut modes = Vec::new();

@@ -9,7 +9,6 @@
 use super::model::RotorModel;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
-use faer::linalg::solvers::Solve;
 use faer::Mat;
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -107,11 +106,16 @@ pub fn node_probe(model: &RotorModel, node: &str) -> Result<Probe> {
 
 /// Complex response X (f entries) at spin speed `speed_rad_s`.
 pub fn response_at(model: &RotorModel, speed_rad_s: f64) -> Result<Vec<Complex64>> {
+    response_at_par(model, speed_rad_s, faer::get_global_parallelism())
+}
+
+/// [`response_at`] with faer's parallelism given explicitly (the sweep passes `Par::Seq`).
+fn response_at_par(model: &RotorModel, speed_rad_s: f64, par: faer::Par) -> Result<Vec<Complex64>> {
     let w = speed_rad_s;
     let z = model.dynamic_stiffness(Complex64::new(0.0, w), w);
     let f = model.n_dof();
     let rhs = Mat::<Complex64>::from_fn(f, 1, |i, _| model.unbalance[i] * (w * w));
-    let x = z.partial_piv_lu().solve(&rhs);
+    let x = crate::lti::dense::lu_solve(z.as_ref(), rhs.as_ref(), par);
     let out: Vec<Complex64> = (0..f).map(|i| x[(i, 0)]).collect();
     if out.iter().any(|c| !(c.re.is_finite() && c.im.is_finite())) {
         return Err(Error::numerical(
@@ -147,11 +151,11 @@ pub fn unbalance_response(
             "the model has no unbalance (all entries are zero)",
         ));
     }
-    faer::set_global_parallelism(faer::Par::Seq);
+    // Speeds in parallel; each speed's solve sequential (no nested parallelism).
     speeds_hz
         .par_iter()
         .map(|&s| {
-            let x = response_at(model, 2.0 * PI * s)?;
+            let x = response_at_par(model, 2.0 * PI * s, faer::Par::Seq)?;
             let row = |r: usize| -> Complex64 { (0..x.len()).map(|k| x[k] * probe[(r, k)]).sum() };
             progress.inc(1);
             Ok(OrbitPoint {

@@ -81,7 +81,7 @@ pub fn unbalance_response(
     }
     let f = rotor.n_dof();
     let u = rotor.unbalance();
-    let _guard = SeqFaer::new();
+    // Speeds in parallel; each speed's solve sequential (no nested parallelism).
     type PerSpeed = (Vec<Complex64>, Vec<Complex64>, [Complex64; 2]);
     let per_speed: Vec<Result<PerSpeed>> = speeds_hz
         .par_iter()
@@ -112,7 +112,7 @@ pub fn unbalance_response(
                     0.0
                 }
             });
-            let g = balanced_response(&a, &b, &c, omega).map_err(|_| {
+            let g = balanced_response_par(&a, &b, &c, omega, faer::Par::Seq).map_err(|_| {
                 Error::numerical(
                     "unbalance response",
                     format!("the system has an undamped eigenvalue at the rotor speed {s_hz} Hz"),
@@ -155,13 +155,17 @@ pub fn unbalance_response(
 /// (`Ã = T⁻¹ A T`, so `(iω − A)⁻¹ = T (iω − Ã)⁻¹ T⁻¹`): the coupled state mixes metres, m³/s and
 /// pascals, and unbalanced the LU's condition bound is meaningless.
 pub fn balanced_response(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, omega: f64) -> Result<Mat<Complex64>> {
+    balanced_response_par(a, b, c, omega, faer::get_global_parallelism())
+}
+
+fn balanced_response_par(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, omega: f64, par: faer::Par) -> Result<Mat<Complex64>> {
     let mut ab = a.clone();
     let t = crate::lti::balance::balance_in_place(&mut ab);
     let n = a.nrows();
     let bb = Mat::from_fn(n, b.ncols(), |i, j| b[(i, j)] / t[i]);
     let cb = Mat::from_fn(c.nrows(), n, |i, j| c[(i, j)] * t[j]);
     let sys = StateSpace::new(ab, bb, cb, Mat::zeros(c.nrows(), b.ncols()))?;
-    sys.eval_dense(Complex64::new(0.0, omega))
+    crate::lti::freq_response::eval_dense_par(&sys, Complex64::new(0.0, omega), par)
 }
 
 /// Eigenvalue summary of the coupled system at one speed.
@@ -183,12 +187,23 @@ pub fn eigenvalues(
     gain: Option<&Mat<f64>>,
     speed_hz: f64,
 ) -> Result<Vec<Complex64>> {
+    eigenvalues_par(rotor, actuator, gain, speed_hz, faer::get_global_parallelism())
+}
+
+fn eigenvalues_par(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    gain: Option<&Mat<f64>>,
+    speed_hz: f64,
+    par: faer::Par,
+) -> Result<Vec<Complex64>> {
     let cs = CoupledSystem::new(rotor, actuator, TAU * speed_hz, &[])?;
     let a = match gain {
         Some(k) => cs.closed_loop_a(k)?,
         None => cs.plant.a.clone(),
     };
-    balanced_eigenvalues(&a)
+    let n = a.nrows();
+    StateSpace::new(a, Mat::zeros(n, 0), Mat::zeros(0, n), Mat::zeros(0, 0))?.poles_par(par)
 }
 
 /// Eigenvalues of `a` by [`StateSpace::poles`] (which balances first: the coupled state mixes
@@ -206,10 +221,10 @@ pub fn eigenvalue_sweep(
     gain: Option<&Mat<f64>>,
     speeds_hz: &[f64],
 ) -> Result<Vec<Vec<Complex64>>> {
-    let _guard = SeqFaer::new();
+    // Speeds in parallel; each speed's eigenvalues sequential (no nested parallelism).
     speeds_hz
         .par_iter()
-        .map(|&s| eigenvalues(rotor, actuator, gain, s))
+        .map(|&s| eigenvalues_par(rotor, actuator, gain, s, faer::Par::Seq))
         .collect()
 }
 
@@ -313,24 +328,6 @@ pub fn peak(values: &[f64]) -> Option<(usize, f64)> {
             Some((_, bv)) if bv >= v => best,
             _ => Some((i, v)),
         })
-}
-
-/// Sets faer's global parallelism to sequential while alive (rayon sweeps outside), restoring
-/// the previous value on drop.
-struct SeqFaer(faer::Par);
-
-impl SeqFaer {
-    fn new() -> Self {
-        let old = faer::get_global_parallelism();
-        faer::set_global_parallelism(faer::Par::Seq);
-        SeqFaer(old)
-    }
-}
-
-impl Drop for SeqFaer {
-    fn drop(&mut self) {
-        faer::set_global_parallelism(self.0);
-    }
 }
 
 /// Membrane safety factor along an unbalance sweep (the membrane part of the actuator demand,
