@@ -5,9 +5,9 @@
 //! the program); the speed sweeps, which already run their speeds in parallel on rayon, call
 //! these functions with [`Par::Seq`] for the per-speed work instead.
 
+use faer::diag::Diag;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::{evd, lu};
-use faer::diag::Diag;
 use faer::{Mat, MatRef, Par};
 use num_complex::Complex64;
 
@@ -20,8 +20,10 @@ pub fn lu_solve<T: faer::traits::ComplexField>(a: MatRef<'_, T>, b: MatRef<'_, T
     let mut perm = vec![0usize; n];
     let mut perm_inv = vec![0usize; n];
     let mut x = b.to_owned();
-    let scratch = lu::partial_pivoting::factor::lu_in_place_scratch::<usize, T>(n, n, par, Default::default())
-        .or(lu::partial_pivoting::solve::solve_in_place_scratch::<usize, T>(n, b.ncols(), par));
+    let scratch =
+        lu::partial_pivoting::factor::lu_in_place_scratch::<usize, T>(n, n, par, Default::default()).or(
+            lu::partial_pivoting::solve::solve_in_place_scratch::<usize, T>(n, b.ncols(), par),
+        );
     let mut buf = MemBuffer::new(scratch);
     let stack = MemStack::new(&mut buf);
     let (_, p) = lu::partial_pivoting::factor::lu_in_place(
@@ -114,13 +116,16 @@ pub fn eigen_real(a: MatRef<'_, f64>, par: Par) -> Result<(Vec<Complex64>, Mat<C
 #[cfg(test)]
 mod tests {
     use super::*;
+    use faer::linalg::solvers::Solve;
 
     /// The explicit-parallelism paths give what faer's global-parallelism methods give, bit for
     /// bit, sequential and parallel.
     #[test]
     fn same_as_faer_high_level() {
         let n = 37;
-        let a = Mat::<f64>::from_fn(n, n, |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0 + if i == j { 3.0 } else { 0.0 });
+        let a = Mat::<f64>::from_fn(n, n, |i, j| {
+            ((i * 7 + j * 13) % 11) as f64 - 5.0 + if i == j { 3.0 } else { 0.0 }
+        });
         let b = Mat::<f64>::from_fn(n, 3, |i, j| (i + 2 * j) as f64);
         let want = a.partial_piv_lu().solve(&b);
         for par in [Par::Seq, Par::rayon(2)] {

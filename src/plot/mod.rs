@@ -123,4 +123,3 @@ impl Panel {
         self
     }
 }
-

@@ -6,9 +6,9 @@
 //! keeps the large `viewBox` with the nominal `width`/`height`: coordinates are resolved to
 //! 1/[`SUPERSAMPLE`] px while the document still opens at its nominal size.
 
-use super::{LegendCorner, Panel};
 #[cfg(test)]
 use super::Series;
+use super::{LegendCorner, Panel};
 use crate::error::{Error, Result};
 use plotters::prelude::*;
 use std::path::Path;

@@ -158,7 +158,13 @@ pub fn balanced_response(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, omega: f64) -
     balanced_response_par(a, b, c, omega, faer::get_global_parallelism())
 }
 
-fn balanced_response_par(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, omega: f64, par: faer::Par) -> Result<Mat<Complex64>> {
+fn balanced_response_par(
+    a: &Mat<f64>,
+    b: &Mat<f64>,
+    c: &Mat<f64>,
+    omega: f64,
+    par: faer::Par,
+) -> Result<Mat<Complex64>> {
     let mut ab = a.clone();
     let t = crate::lti::balance::balance_in_place(&mut ab);
     let n = a.nrows();
