@@ -53,7 +53,7 @@
 //! | 8, 11, 13 (closed loop) | the actuator as a frequency-dependent bearing k(ω), c(ω); pressure feedback as a throttle (§3.1.5) | [`system::support`] |
 //! | Fig. 9–10 | rotor with the actuator, response with/without control | [`system::example`], [`paper::fig10`] |
 //! | — | the one seeded random source (noise signals, synthetic records, multi-start) | [`rng::Xoshiro256`] |
-//! | 13, 25–29 (export) | state-space models as JSON for python-control, MATLAB | [`lti::file`](mod@lti::file), [`system::CoupledSystem::plant_with_forces`] |
+//! | 13, 25–29 (export) | state-space models as JSON for python-control, MATLAB | [`io::state_space_file`], [`system::CoupledSystem::plant_with_forces`] |
 //! | §6.2 (API) | API 617 required separation margins and verdicts | [`standards::api617_report`] |
 
 pub mod actuator;
@@ -61,12 +61,14 @@ pub mod error;
 pub mod ident;
 pub mod io;
 pub mod lti;
+pub mod ode;
 #[cfg(feature = "plot")]
 pub mod paper;
 pub mod plot;
 pub mod progress;
 pub mod rng;
 pub mod rotor;
+pub mod signal;
 pub mod sim;
 pub mod standards;
 pub mod system;

@@ -1,6 +1,6 @@
 //! The crate's one seeded pseudo-random source: xoshiro256** (Blackman & Vigna 2018) seeded
 //! through SplitMix64, Gaussian deviates by the Box–Muller transform. It drives the
-//! simulator's band-limited noise ([`crate::sim::signal`]) and the synthetic records and
+//! simulator's band-limited noise ([`crate::signal`]) and the synthetic records and
 //! multi-start fits of [`crate::ident`].
 //!
 //! Reproducible across platforms (pure integer arithmetic plus `ln`, `sqrt`, `sin`, `cos`), which

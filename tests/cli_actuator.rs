@@ -271,7 +271,7 @@ fn negative_numbers_reach_the_range_checks_and_errors_say_things_once() {
 fn ss_export_matches_eq16_and_the_zoh() {
     use hydrorotor::actuator::transfer::{f_p, f_x};
     use hydrorotor::actuator::{ActuatorParams, ModelKind};
-    use hydrorotor::lti::file::{load, StoredModel};
+    use hydrorotor::io::state_space_file::{load, StoredModel};
     use num_complex::Complex64;
     let d = tmpdir("ss");
     let cont = d.join("act.json");

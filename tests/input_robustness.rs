@@ -7,7 +7,7 @@
 use hydrorotor::actuator::membrane::{MembraneDesign, StressChecker};
 use hydrorotor::actuator::nonlinear::SimFile;
 use hydrorotor::actuator::ActuatorParams;
-use hydrorotor::lti::file::StateSpaceFile;
+use hydrorotor::io::state_space_file::StateSpaceFile;
 use hydrorotor::rotor::modal::modes_at;
 use hydrorotor::rotor::rotor_from_toml_str;
 use hydrorotor::system::control::StaticGain;

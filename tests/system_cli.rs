@@ -77,7 +77,9 @@ fn design_then_unbalance_and_export() {
     assert_eq!(v["dt_s"], 1.0 / 5000.0);
     assert_eq!(v["format"], "hydrorotor-state-space-1");
     // The same file format as `ss`: the library reads it back, D = −K, no states.
-    let hydrorotor::lti::file::StoredModel::Discrete(c) = hydrorotor::lti::file::load(&json).unwrap() else {
+    let hydrorotor::io::state_space_file::StoredModel::Discrete(c) =
+        hydrorotor::io::state_space_file::load(&json).unwrap()
+    else {
         panic!("discrete controller expected")
     };
     let k = hydrorotor::system::control::StaticGain::load(&gain).unwrap();
@@ -92,7 +94,9 @@ fn design_then_unbalance_and_export() {
         .status()
         .unwrap()
         .success());
-    let hydrorotor::lti::file::StoredModel::Discrete(ct) = hydrorotor::lti::file::load(&toml).unwrap() else {
+    let hydrorotor::io::state_space_file::StoredModel::Discrete(ct) =
+        hydrorotor::io::state_space_file::load(&toml).unwrap()
+    else {
         panic!("discrete controller expected")
     };
     assert_eq!(ct.d, c.d);
@@ -183,7 +187,7 @@ fn unbalance_api617_report_on_stdout() {
 
 #[test]
 fn ss_export_has_the_modal_eigenvalues_open_and_closed_loop() {
-    use hydrorotor::lti::file::{load, StoredModel};
+    use hydrorotor::io::state_space_file::{load, StoredModel};
     let gain = tmp("ss-gain.toml");
     assert!(bin()
         .args([
@@ -546,7 +550,7 @@ fn support_synthesises_a_gain_for_a_target_support() {
 
 #[test]
 fn balanced_ss_export_has_the_same_transfer_functions_and_its_scale() {
-    use hydrorotor::lti::file::{load, StateSpaceFile, StoredModel};
+    use hydrorotor::io::state_space_file::{load, StateSpaceFile, StoredModel};
     let plain = tmp("ss-plain.json");
     let bal = tmp("ss-balanced.json");
     for (path, extra) in [(&plain, None), (&bal, Some("--balanced"))] {

@@ -25,7 +25,8 @@
 use super::params::ActuatorParams;
 use super::valve::FourWayValve;
 use crate::error::{require_non_negative, require_positive, Error, Result};
-use crate::sim::{OdeSystem, Signal};
+use crate::ode::OdeSystem;
+use crate::signal::Signal;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 

@@ -14,7 +14,7 @@ pub fn load_actuator(path: Option<&PathBuf>) -> Result<ActuatorParams> {
 }
 
 /// How `actuator ss` and `system ss` write a model: continuous or zero-order hold, balanced or
-/// not, to a file or stdout (`lti::file`, format `hydrorotor-state-space-1`).
+/// not, to a file or stdout (`io::state_space_file`, format `hydrorotor-state-space-1`).
 #[derive(Debug, clap::Args)]
 pub struct SsOutputArgs {
     /// Zero-order-hold discretisation at this sample rate, Hz; continuous when absent.
@@ -41,7 +41,7 @@ impl SsOutputArgs {
 
     /// Write `sys` with `description` as asked.
     pub fn write(&self, sys: &hydrorotor::lti::StateSpace, description: &str) -> Result<()> {
-        use hydrorotor::lti::file::StateSpaceFile;
+        use hydrorotor::io::state_space_file::StateSpaceFile;
         let file = if self.balanced {
             StateSpaceFile::from_model_balanced(sys, self.sample_rate_hz, description)?
         } else {

@@ -200,7 +200,7 @@ fn campbell_cmd(a: CampbellArgs) -> Result<()> {
         hydrorotor::plot::write_svg(
             p,
             &format!("Campbell diagram: {}", a.model.display()),
-            &c.panels(),
+            &hydrorotor::plot::campbell_panels(&c),
             1,
         )?;
     }
@@ -254,7 +254,7 @@ fn unbalance_cmd(a: UnbalanceArgs) -> Result<()> {
         hydrorotor::plot::write_svg(
             p,
             &format!("Unbalance response: {}", a.model.display()),
-            &unbalance::panels(&r, &name),
+            &hydrorotor::plot::unbalance_panels(&r, &name),
             1,
         )?;
     }

@@ -485,9 +485,7 @@ fn stability(a: StabilityArgs) -> anyhow::Result<()> {
     let gain = load_gain(a.gain.as_ref())?;
     let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz)?;
     hydrorotor::error::require_positive("--plot-fmax-hz", a.plot_fmax_hz)?;
-    use hydrorotor::system::response::{
-        eigenvalue_panels, eigenvalue_sweep, eigenvalue_table, stability_points,
-    };
+    use hydrorotor::system::response::{eigenvalue_sweep, eigenvalue_table, stability_points};
     let k = gain.as_ref().map(|g| &g.gain);
     // One eigenvalue sweep serves the summary, --modes-out and --plot.
     let ev = eigenvalue_sweep(&ex.rotor, &act, k, &speeds)?;
@@ -505,7 +503,7 @@ fn stability(a: StabilityArgs) -> anyhow::Result<()> {
             hydrorotor::plot::write_svg(
                 p,
                 &format!("Coupled system eigenvalues over speed: rotor {}", a.model.rotor),
-                &eigenvalue_panels(&speeds, &open, closed.as_deref(), a.plot_fmax_hz),
+                &hydrorotor::plot::eigenvalue_panels(&speeds, &open, closed.as_deref(), a.plot_fmax_hz),
                 1,
             )?;
         }

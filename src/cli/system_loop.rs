@@ -258,7 +258,8 @@ pub fn margins(a: MarginsArgs) -> anyhow::Result<()> {
 }
 
 pub fn support(a: SupportArgs) -> anyhow::Result<()> {
-    use hydrorotor::system::support::{support_coefficients, support_panels, support_table};
+    use hydrorotor::plot::support_panels;
+    use hydrorotor::system::support::{support_coefficients, support_table};
     let act = load_actuator(a.actuator.as_ref())?;
     let mut gain = load_gain(a.gain.as_ref())?;
     if let (Some(t), Some(f), Some(out)) = (&a.target, a.target_hz, &a.gain_out) {

@@ -1,4 +1,5 @@
-//! File input and output: TOML model files, CSV tables, atomic writes.
+//! File input and output: TOML model files, CSV tables, the state-space file format
+//! ([`state_space_file`]), atomic writes.
 //!
 //! Everything that touches the file system lives here, so that the physics modules stay pure.
 //! Writers go through [`write_atomic`]: the content is written to a temporary file beside the
@@ -6,6 +7,7 @@
 
 pub mod csv_table;
 pub mod matrix_rows;
+pub mod state_space_file;
 pub mod toml_file;
 
 pub use csv_table::{read_csv_columns, CsvTable};

@@ -10,12 +10,12 @@
 //! - [`discrete`]: matrix exponential, zero-order-hold discretisation (Van Loan 1978) and
 //!   discrete-time simulation.
 //! - [`margins`]: gain, phase and disk margins and the sensitivity peak of a loop from L(iω).
-//! - [`file`](mod@file): models as JSON files for other tools (python-control, MATLAB) and versioning.
+//!
+//! No files here: the state-space file format is [`crate::io::state_space_file`].
 
 pub mod balance;
 pub mod dense;
 pub mod discrete;
-pub mod file;
 pub mod freq_response;
 pub mod hessenberg;
 pub mod margins;

@@ -7,7 +7,11 @@
 //! [`svg::write_svg`], re-exported here) needs the `plot` feature (plotters).
 
 pub mod bode;
+pub mod campbell;
+pub mod eigenvalues;
 pub mod fit_overlay;
+pub mod orbit;
+pub mod support;
 #[cfg(feature = "plot")]
 pub mod svg;
 
@@ -123,3 +127,8 @@ impl Panel {
         self
     }
 }
+
+pub use campbell::campbell_panels;
+pub use eigenvalues::eigenvalue_panels;
+pub use orbit::unbalance_panels;
+pub use support::support_panels;

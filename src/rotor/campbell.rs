@@ -185,44 +185,4 @@ impl Campbell {
         }
         out
     }
-
-    /// Campbell plot: tracked frequencies vs speed (forward solid, backward dashed), the 1×
-    /// line and the critical speeds.
-    pub fn panels(&self) -> Vec<crate::plot::Panel> {
-        use crate::plot::{Panel, Series};
-        let mut p = Panel::new("Campbell diagram", "speed (Hz)", "damped natural frequency (Hz)")
-            .legend_at(crate::plot::LegendCorner::UpperLeft);
-        for (m, tr) in self.tracks.iter().enumerate() {
-            let fwd = tr.iter().filter(|x| x.whirl == Whirl::Forward).count();
-            let bwd = tr.iter().filter(|x| x.whirl == Whirl::Backward).count();
-            let label = if fwd > bwd {
-                "F"
-            } else if bwd > fwd {
-                "B"
-            } else {
-                "mixed"
-            };
-            let s = Series::line(
-                format!("mode {} ({label})", m + 1),
-                self.speeds_hz.clone(),
-                tr.iter().map(|x| x.freq_hz).collect(),
-            );
-            p = p.with(if bwd > fwd { s.dashed() } else { s });
-        }
-        let smax = *self.speeds_hz.last().unwrap_or(&0.0);
-        let smin = self.speeds_hz[0];
-        p = p.with(Series::line("1× speed", vec![smin, smax], vec![smin, smax]).dashed());
-        for c in self.critical_speeds() {
-            p = p.vline(c.speed_hz, format!("{:.1} Hz", c.speed_hz));
-        }
-        let mut d = Panel::new("damping", "speed (Hz)", "damping ratio (–)");
-        for (m, tr) in self.tracks.iter().enumerate() {
-            d = d.with(Series::line(
-                format!("mode {}", m + 1),
-                self.speeds_hz.clone(),
-                tr.iter().map(|x| x.damping_ratio).collect(),
-            ));
-        }
-        vec![p, d]
-    }
 }

@@ -1,10 +1,10 @@
 //! Time-domain simulation: a small ODE layer over diffsol and the input signals.
 //!
-//! - [`ode`]: [`OdeSystem`] (dimension, f(t, x), optional Jacobian–vector product),
-//!   [`integrate`] with error control (rtol/atol), output at requested sample times, step
+//! - [`ode`]: [`integrate`] any [`OdeSystem`] ([`crate::ode`]: dimension, f(t, x), optional
+//!   Jacobian–vector product) with error control (rtol/atol), output at requested sample times, step
 //!   failure as an error; [`SimOptions`], [`Trajectory`].
 //! - [`linear`]: any [`crate::lti::StateSpace`] plus input signals as an [`OdeSystem`].
-//! - [`signal`]: step, sine, linear/log chirp, band-limited white noise (seeded), CSV samples.
+//! - [`signal`] ([`crate::signal`], below the models): step, sine, linear/log chirp, band-limited white noise (seeded), CSV samples.
 //! - [`actuator`]: one actuator run (nonlinear, eq. 13 or eq. 14) into a table + monitor.
 //! - [`monitor`]: when and how far a run left the linear model's range (§3.1.1).
 //!
@@ -26,10 +26,11 @@ pub mod actuator;
 pub mod linear;
 pub mod monitor;
 pub mod ode;
-pub mod signal;
 
+/// The input signals live below the models ([`crate::signal`]); re-exported here.
+pub use crate::signal;
+pub use crate::signal::{BandLimitedNoise, SampledSignal, Signal, Sweep};
 pub use actuator::{simulate_actuator, ActuatorRun, SimModel};
 pub use linear::LinearOde;
 pub use monitor::{Excursion, ValidityReport};
 pub use ode::{integrate, Method, OdeSystem, SimOptions, SimStats, Trajectory};
-pub use signal::{BandLimitedNoise, SampledSignal, Signal, Sweep};

@@ -13,28 +13,13 @@
 //! step `√ε · max(|x_j|, atol_j/rtol)` per state, i.e. scaled to each state's own magnitude
 //! (pressures in Pa and displacements in m differ by 12 orders of magnitude here).
 
+pub use crate::ode::OdeSystem;
+
 use crate::error::{Error, Result};
 use crate::progress::Progress;
 use diffsol::{
     FaerLU, FaerMat, FaerVec, OdeBuilder, OdeEquations, OdeSolverMethod, OdeSolverStopReason, Vector,
 };
-
-/// A first-order system `ẋ = f(t, x)`.
-pub trait OdeSystem {
-    /// Number of states n.
-    fn dim(&self) -> usize;
-    /// Right-hand side: write f(t, x) into `dxdt` (length n).
-    fn rhs(&self, t: f64, x: &[f64], dxdt: &mut [f64]);
-    /// Jacobian–vector product `out = (∂f/∂x)(t, x) · v`. Return `false` (the default) when not
-    /// provided; [`integrate`] then uses scaled forward differences.
-    fn jac_vec(&self, _t: f64, _x: &[f64], _v: &[f64], _out: &mut [f64]) -> bool {
-        false
-    }
-    /// Names of the states with units (length n); default `x0, x1, …`.
-    fn state_names(&self) -> Vec<String> {
-        (0..self.dim()).map(|i| format!("x{i}")).collect()
-    }
-}
 
 /// The integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

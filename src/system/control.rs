@@ -490,21 +490,21 @@ pub fn output_feedback_cost(
 }
 
 /// A static output-feedback controller as a discrete-time system for a real-time target, in the
-/// model file format of [`crate::lti::file`]: `x[k+1] = A x[k] + B y[k]`, `u[k] = C x[k] + D y[k]`
+/// model file format of [`crate::io::state_space_file`]: `x[k+1] = A x[k] + B y[k]`, `u[k] = C x[k] + D y[k]`
 /// sampled at `sample_rate_hz`, inputs the six measured signals, outputs `u_vx_v, u_vy_v`. A
 /// static gain has no state: under a zero-order hold it is exactly `D = −K` (A, B, C empty).
 pub fn discrete_controller(
     gain: &StaticGain,
     sample_rate_hz: f64,
-) -> Result<crate::lti::file::StateSpaceFile> {
+) -> Result<crate::io::state_space_file::StateSpaceFile> {
     require_positive("sample_rate_hz", sample_rate_hz)?;
-    Ok(crate::lti::file::StateSpaceFile {
-        format: crate::lti::file::FORMAT.into(),
+    Ok(crate::io::state_space_file::StateSpaceFile {
+        format: crate::io::state_space_file::FORMAT.into(),
         description: format!(
             "hydrorotor {} static output-feedback controller u = −K y, zero-order hold at {sample_rate_hz} Hz",
             env!("CARGO_PKG_VERSION")
         ),
-        domain: crate::lti::file::Domain::Discrete,
+        domain: crate::io::state_space_file::Domain::Discrete,
         dt_s: Some(1.0 / sample_rate_hz),
         states: vec![],
         inputs: Measured::NAMES.iter().map(|s| s.to_string()).collect(),

@@ -285,45 +285,6 @@ pub fn eigenvalue_table(speeds_hz: &[f64], sweep: &[Vec<Complex64>]) -> crate::i
     t
 }
 
-/// Damped frequency and damping ratio of every eigenvalue against speed (markers), for the open
-/// loop and, with a closed-loop sweep, the closed loop; frequencies above `fmax_hz` are left out
-/// (the valve and chamber poles). The frequency panel carries the 1× line.
-pub fn eigenvalue_panels(
-    speeds_hz: &[f64],
-    open: &[Vec<Complex64>],
-    closed: Option<&[Vec<Complex64>]>,
-    fmax_hz: f64,
-) -> Vec<crate::plot::Panel> {
-    use crate::plot::{Panel, Series};
-    let points = |sweep: &[Vec<Complex64>], what: fn(Complex64) -> f64| {
-        let (mut xs, mut ys) = (Vec::new(), Vec::new());
-        for (&s, ev) in speeds_hz.iter().zip(sweep) {
-            // Real poles (Im λ at rounding level) have no frequency to draw: below 1 mHz is left out.
-            for &l in ev.iter().filter(|l| l.im / TAU > 1e-3 && l.im / TAU <= fmax_hz) {
-                xs.push(s);
-                ys.push(what(l));
-            }
-        }
-        (xs, ys)
-    };
-    let freq = |l: Complex64| l.im / TAU;
-    let mut f_panel = Panel::new("damped natural frequencies", "rotor speed (Hz)", "frequency (Hz)");
-    let mut z_panel = Panel::new("damping ratio", "rotor speed (Hz)", "ζ (–)");
-    let (x, y) = points(open, freq);
-    f_panel = f_panel.with(Series::line("open loop", x, y).markers());
-    let (x, y) = points(open, damping_ratio);
-    z_panel = z_panel.with(Series::line("open loop", x, y).markers());
-    if let Some(c) = closed {
-        let (x, y) = points(c, freq);
-        f_panel = f_panel.with(Series::line("closed loop", x, y).markers());
-        let (x, y) = points(c, damping_ratio);
-        z_panel = z_panel.with(Series::line("closed loop", x, y).markers());
-    }
-    let top = speeds_hz.iter().copied().fold(0.0, f64::max).min(fmax_hz);
-    f_panel = f_panel.with(Series::line("1× (synchronous)", vec![0.0, top], vec![0.0, top]));
-    vec![f_panel, z_panel]
-}
-
 /// Peak of `values` over the sweep: (index, value). `None` for an empty slice.
 pub fn peak(values: &[f64]) -> Option<(usize, f64)> {
     values

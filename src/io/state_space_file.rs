@@ -18,9 +18,9 @@
 //! MATLAB:  s = jsondecode(fileread("plant.json")); sys = ss(s.a, s.b, s.c, s.d);
 //! ```
 
-use super::{DiscreteStateSpace, StateSpace};
+use super::matrix_rows::{from_rows, to_rows as rows, RowsDefect};
 use crate::error::{Error, Result};
-use crate::io::matrix_rows::{from_rows, to_rows as rows, RowsDefect};
+use crate::lti::{DiscreteStateSpace, StateSpace};
 use faer::Mat;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -144,7 +144,7 @@ impl StateSpaceFile {
             None => Ok(Self::continuous(sys, description)),
             Some(fs) => {
                 crate::error::require_positive("sample_rate_hz", fs)?;
-                let z = super::zoh(sys, 1.0 / fs)?;
+                let z = crate::lti::zoh(sys, 1.0 / fs)?;
                 Ok(Self::discrete(
                     &z,
                     &format!("{description}; zero-order hold at {fs} Hz"),

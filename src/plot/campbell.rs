@@ -1,0 +1,45 @@
+//! Campbell diagram (rotor §6.1, eq. 22): tracked damped natural frequencies and damping ratios
+//! against speed, from a [`Campbell`] result.
+
+use super::{LegendCorner, Panel, Series};
+use crate::rotor::campbell::Campbell;
+use crate::rotor::modal::Whirl;
+
+/// Campbell plot: tracked frequencies vs speed (forward solid, backward dashed), the 1×
+/// line and the critical speeds.
+pub fn campbell_panels(c: &Campbell) -> Vec<Panel> {
+    let mut p = Panel::new("Campbell diagram", "speed (Hz)", "damped natural frequency (Hz)")
+        .legend_at(LegendCorner::UpperLeft);
+    for (m, tr) in c.tracks.iter().enumerate() {
+        let fwd = tr.iter().filter(|x| x.whirl == Whirl::Forward).count();
+        let bwd = tr.iter().filter(|x| x.whirl == Whirl::Backward).count();
+        let label = if fwd > bwd {
+            "F"
+        } else if bwd > fwd {
+            "B"
+        } else {
+            "mixed"
+        };
+        let s = Series::line(
+            format!("mode {} ({label})", m + 1),
+            c.speeds_hz.clone(),
+            tr.iter().map(|x| x.freq_hz).collect(),
+        );
+        p = p.with(if bwd > fwd { s.dashed() } else { s });
+    }
+    let smax = *c.speeds_hz.last().unwrap_or(&0.0);
+    let smin = c.speeds_hz[0];
+    p = p.with(Series::line("1× speed", vec![smin, smax], vec![smin, smax]).dashed());
+    for cs in c.critical_speeds() {
+        p = p.vline(cs.speed_hz, format!("{:.1} Hz", cs.speed_hz));
+    }
+    let mut d = Panel::new("damping", "speed (Hz)", "damping ratio (–)");
+    for (m, tr) in c.tracks.iter().enumerate() {
+        d = d.with(Series::line(
+            format!("mode {}", m + 1),
+            c.speeds_hz.clone(),
+            tr.iter().map(|x| x.damping_ratio).collect(),
+        ));
+    }
+    vec![p, d]
+}
