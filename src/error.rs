@@ -45,7 +45,7 @@ pub enum Error {
     /// A command-line argument or API argument is invalid.
     #[error("invalid {what}: {message}")]
     InvalidArgument {
-        /// The argument (e.g. `--fmin-hz`).
+        /// The argument, in the library's own terms (e.g. `fmin_hz`); the CLI reports its flag.
         what: String,
         /// Why it is invalid.
         message: String,

@@ -5,7 +5,52 @@
 //! rotor it controls, after the paper *Hydraulic actuator system for rotor control*.
 //!
 //! All quantities are SI inside; names carry units where they are not obvious
-//! (`freq_hz`, `pressure_pa`). Interfaces take frequencies in Hz.
+//! (`freq_hz`, `pressure_pa`).
+//!
+//! ## Using the library (more in `docs/library.md`)
+//!
+//! - **Units.** A plain `f64` frequency or speed argument is in Hz and named so (`speed_hz`,
+//!   `freq_hz`). The entry points where an angular speed is natural
+//!   ([`system::CoupledSystem::new`], [`rotor::modal::modes_at`],
+//!   [`rotor::unbalance::response_at`], [`rotor::reduction::ritz_reduce`]) take
+//!   `impl Into<`[`units::RadPerS`]`>`: pass `Hz(100.0)` or `RadPerS(628.3)`; a bare number does
+//!   not compile. Low-level matrix functions keep an `f64` named `speed_rad_s`.
+//! - **Features.** `cli` (clap, indicatif, anyhow: the `hydrorotor` binary) and `plot`
+//!   (plotters: SVG figures and [`paper`]) are on by default. With `default-features = false`
+//!   the library keeps every model, analysis and file format, and the plot panel data
+//!   ([`plot::Panel`]), without those crates.
+//! - **Builders and defaults.** [`rotor::RotorBuilder`] (an FE rotor in a few lines, validated by
+//!   the file reader's rules), [`actuator::ActuatorParams`]`::default()` (Fig. 6; set what you
+//!   change with `..Default::default()`), [`system::control::DesignWeights`],
+//!   [`ident::fit::FitOptions`], [`system::margins::MarginGrid`] implement `Default`.
+//! - **Matrices.** Public matrices are faer 0.24 `Mat<f64>` / `Mat<c64>`. From a row-major slice:
+//!   `Mat::from_fn(r, c, |i, j| v[i * c + j])`; to one: `(0..r).flat_map(|i| (0..c).map(move |j|
+//!   m[(i, j)]))`. nalgebra (already in the tree through diffsol) converts the same way with
+//!   `DMatrix::from_fn(r, c, |i, j| m[(i, j)])`.
+//! - **No global state.** The library never changes faer's global parallelism; sweeps run their
+//!   speeds in parallel on rayon and pass `Par::Seq` to the per-speed factorisations
+//!   ([`lti::dense`]). A program may call `faer::set_global_parallelism` itself.
+//! - **Errors** ([`Error`]) name the library's own fields and arguments (`fmin_hz`, `node`),
+//!   never a CLI flag; the binary maps them to its flags.
+//!
+//! ```
+//! use hydrorotor::actuator::ActuatorParams;
+//! use hydrorotor::system::control::{design_output_feedback, DesignWeights};
+//! use hydrorotor::system::example::default_rotor_two_mode;
+//! use hydrorotor::system::CoupledSystem;
+//! use hydrorotor::units::Hz;
+//!
+//! let actuator = ActuatorParams::paper_fig6();
+//! let ex = default_rotor_two_mode().unwrap();
+//! // Coupled system (eq. 25–30) at 100 Hz: the speed's unit is in its type.
+//! let cs = CoupledSystem::new(&ex.rotor, &actuator, Hz(100.0), &[]).unwrap();
+//! assert_eq!(cs.plant.n_inputs(), 2);
+//! // Static output feedback designed at 100 Hz (an `f64` speed argument is Hz).
+//! let design = design_output_feedback(&ex.rotor, &actuator, 100.0, &DesignWeights::default(), None).unwrap();
+//! let closed = cs.closed_loop_a(&design.gain).unwrap();
+//! let ev = hydrorotor::system::response::balanced_eigenvalues(&closed).unwrap();
+//! assert!(ev.iter().all(|l| l.re < 0.0), "the designed loop is stable");
+//! ```
 //!
 //! ## Paper equations and where they live
 //!
@@ -52,6 +97,8 @@
 //! | 26–29 (closed loop) | gain, phase and disk margins of the loop at the valve inputs | [`system::margins`], [`lti::margins`] |
 //! | 8, 11, 13 (closed loop) | the actuator as a frequency-dependent bearing k(ω), c(ω); pressure feedback as a throttle (§3.1.5) | [`system::support`] |
 //! | Fig. 9–10 | rotor with the actuator, response with/without control | [`system::example`], [`paper::fig10`] |
+//! | — | units of frequencies and speeds at the interfaces | [`units::Hz`], [`units::RadPerS`] |
+//! | 22 (builder) | an FE rotor built in code | [`rotor::RotorBuilder`] |
 //! | — | the one seeded random source (noise signals, synthetic records, multi-start) | [`rng::Xoshiro256`] |
 //! | 13, 25–29 (export) | state-space models as JSON for python-control, MATLAB | [`io::state_space_file`], [`system::CoupledSystem::plant_with_forces`] |
 //! | §6.2 (API) | API 617 required separation margins and verdicts | [`standards::api617_report`] |
@@ -72,5 +119,6 @@ pub mod signal;
 pub mod sim;
 pub mod standards;
 pub mod system;
+pub mod units;
 
 pub use error::{Error, Result};

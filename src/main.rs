@@ -20,7 +20,7 @@ fn main() {
                     msg.push_str(&c);
                 }
             }
-            let msg = msg.replace('\n', " ");
+            let msg = cli::name_flags(msg, &e).replace('\n', " ");
             eprintln!("error: {msg}");
             let code = if e.downcast_ref::<hydrorotor::Error>().is_some() {
                 2

@@ -100,7 +100,7 @@ proptest! {
         let text = mutate(&example("rotor-friswell-5-9-1.toml"), &e);
         match rotor_from_toml_str(&text, "r.toml") {
             Ok(model) => {
-                if let Ok(modes) = modes_at(&model, 100.0) {
+                if let Ok(modes) = modes_at(&model, hydrorotor::units::RadPerS(100.0)) {
                     for m in modes {
                         prop_assert!(m.freq_hz.is_finite() && m.damping_ratio.is_finite());
                     }

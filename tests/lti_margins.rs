@@ -125,7 +125,7 @@ fn coupled_loop_gain_margins_put_a_closed_loop_pole_on_the_axis() {
     let speed_hz = 100.0;
     let m = loop_margins(&ex.rotor, &act, &g.gain, speed_hz, &MarginGrid::default()).unwrap();
     assert!(m.closed_loop_max_re_per_s < 0.0);
-    let cs = CoupledSystem::new(&ex.rotor, &act, TAU * speed_hz, &[]).unwrap();
+    let cs = CoupledSystem::new(&ex.rotor, &act, hydrorotor::units::Hz(speed_hz), &[]).unwrap();
     let mut checked = 0;
     for (ch, cm) in m.channels.iter().enumerate() {
         assert!(!cm.gain_margins.is_empty(), "channel {ch}: no phase crossover");

@@ -39,8 +39,8 @@ fn friswell_damped() -> RotorModel {
 fn isotropic_whirl_follows_sign_convention() {
     let m = friswell();
     let w = 4000.0 * PI / 30.0;
-    let at0 = modes_at(&m, 0.0).unwrap();
-    let at = modes_at(&m, w).unwrap();
+    let at0 = modes_at(&m, hydrorotor::units::RadPerS(0.0)).unwrap();
+    let at = modes_at(&m, hydrorotor::units::RadPerS(w)).unwrap();
     let i = Complex64::new(0.0, 1.0);
     for (k, md) in at.iter().take(6).enumerate() {
         assert!(
@@ -100,7 +100,7 @@ fn campbell_tracks_through_crossings() {
         last, sorted,
         "no crossing in this range: the test would be vacuous"
     );
-    let truth = modes_at(&m, 2.0 * PI * 500.0).unwrap();
+    let truth = modes_at(&m, hydrorotor::units::RadPerS(2.0 * PI * 500.0)).unwrap();
     for f in &last {
         assert!(
             truth.iter().any(|md| (md.freq_hz - f).abs() < 1e-9 * f),
@@ -123,7 +123,7 @@ fn critical_speeds_are_on_the_1x_line() {
     let crit = c.critical_speeds();
     assert!(crit.len() >= 5, "{crit:?}");
     for cs in &crit {
-        let modes = modes_at(&m, 2.0 * PI * cs.speed_hz).unwrap();
+        let modes = modes_at(&m, hydrorotor::units::RadPerS(2.0 * PI * cs.speed_hz)).unwrap();
         let best = modes
             .iter()
             .map(|md| (md.freq_hz - cs.speed_hz).abs() / cs.speed_hz)
@@ -178,7 +178,7 @@ fn jeffcott_closed_form() {
 #[test]
 fn reduction_keeps_modes_and_unbalance_response() {
     let full = friswell_damped();
-    let red = ritz_reduce(&full, 12, 0.0).unwrap();
+    let red = ritz_reduce(&full, 12, hydrorotor::units::RadPerS(0.0)).unwrap();
     assert_eq!(red.model.n_dof(), 12);
     assert_eq!(red.model.bearing_jacobian.ncols(), 12);
     // mass-normalised: M_r = I
@@ -189,8 +189,8 @@ fn reduction_keeps_modes_and_unbalance_response() {
         }
     }
     let w = 4000.0 * PI / 30.0;
-    let a = modes_at(&full, w).unwrap();
-    let b = modes_at(&red.model, w).unwrap();
+    let a = modes_at(&full, hydrorotor::units::RadPerS(w)).unwrap();
+    let b = modes_at(&red.model, hydrorotor::units::RadPerS(w)).unwrap();
     for (x, y) in a.iter().zip(&b).take(6) {
         let rel = (x.freq_hz - y.freq_hz).abs() / x.freq_hz;
         assert!(rel < 1e-3, "{} vs {} Hz", x.freq_hz, y.freq_hz);
@@ -205,7 +205,7 @@ fn reduction_keeps_modes_and_unbalance_response() {
         assert!(e < 1e-2, "{} Hz: rel. error {e:e}", p.speed_hz);
     }
     // too many modes is a clear error
-    assert!(ritz_reduce(&full, 29, 0.0).is_err());
+    assert!(ritz_reduce(&full, 29, hydrorotor::units::RadPerS(0.0)).is_err());
 }
 
 /// Speed-dependent bearings: a table k_xx = [1e6, 2e6] at [0, 100] Hz gives exactly the
@@ -269,8 +269,8 @@ fn static_correction_restores_bearing_compliance() {
         j * &x
     };
     let h = compliance(&full);
-    let plain = ritz_reduce(&full, 4, 0.0).unwrap();
-    let corr = ritz_reduce_static_corrected(&full, 4, 0.0).unwrap();
+    let plain = ritz_reduce(&full, 4, hydrorotor::units::RadPerS(0.0)).unwrap();
+    let corr = ritz_reduce_static_corrected(&full, 4, hydrorotor::units::RadPerS(0.0)).unwrap();
     assert_eq!(corr.model.n_dof(), 6);
     let (hp, hc) = (compliance(&plain.model), compliance(&corr.model));
     let rel = |a: &faer::Mat<f64>| (a - &h).norm_max() / h.norm_max();
@@ -302,7 +302,7 @@ fn unbalance_power_balance() {
     let m = friswell_damped();
     for k in 1..=100 {
         let w = 2.0 * PI * k as f64;
-        let x = response_at(&m, w).unwrap();
+        let x = response_at(&m, hydrorotor::units::RadPerS(w)).unwrap();
         let f: Vec<Complex64> = m.unbalance.iter().map(|u| u * (w * w)).collect();
         let input: f64 = x.iter().zip(&f).map(|(a, b)| a.conj() * b).sum::<Complex64>().im;
         let mut dissipated = Complex64::new(0.0, 0.0);

@@ -58,8 +58,8 @@ fn fe_and_matrix_form_identical() {
     }
     assert_eq!(fe.unbalance, mx.unbalance);
     let w = 4000.0 * std::f64::consts::PI / 30.0;
-    let a = modes_at(&fe, w).unwrap();
-    let b = modes_at(&mx, w).unwrap();
+    let a = modes_at(&fe, hydrorotor::units::RadPerS(w)).unwrap();
+    let b = modes_at(&mx, hydrorotor::units::RadPerS(w)).unwrap();
     assert_eq!(a.len(), b.len());
     for (x, y) in a.iter().zip(&b) {
         assert_eq!(x.eigenvalue_im_rad_s, y.eigenvalue_im_rad_s);
@@ -188,7 +188,7 @@ fn speed_tables_round_trip_through_matrix_form() {
         1,
     );
     let fe = rotor_from_toml_str(&text, "table.toml").unwrap();
-    let red = ritz_reduce(&fe, 10, 0.0).unwrap().model;
+    let red = ritz_reduce(&fe, 10, hydrorotor::units::RadPerS(0.0)).unwrap().model;
     for model in [fe, red] {
         assert_eq!(model.speed_terms.len(), 1);
         let back = rotor_from_toml_str(&to_matrix_toml(&model).unwrap(), "export.toml").unwrap();

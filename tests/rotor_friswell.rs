@@ -24,7 +24,7 @@ fn example() -> RotorModel {
 fn example_5_9_1_natural_frequencies() {
     let m = example();
     assert_eq!(m.n_dof(), 28);
-    let at0 = modes_at(&m, 0.0).unwrap();
+    let at0 = modes_at(&m, hydrorotor::units::RadPerS(0.0)).unwrap();
     let want0 = [
         86.65811435,
         86.65811435,
@@ -47,7 +47,7 @@ fn example_5_9_1_natural_frequencies() {
             md.damping_ratio
         );
     }
-    let at4000 = modes_at(&m, 4000.0 * PI / 30.0).unwrap();
+    let at4000 = modes_at(&m, hydrorotor::units::RadPerS(4000.0 * PI / 30.0)).unwrap();
     let want = [
         (85.389467, Whirl::Backward),
         (87.7958637, Whirl::Forward),
@@ -105,7 +105,7 @@ fn example_5_9_2_anisotropic_bearings() {
         ),
     ];
     for (rpm, want) in cases {
-        let modes = modes_at(&m, rpm * PI / 30.0).unwrap();
+        let modes = modes_at(&m, hydrorotor::units::RadPerS(rpm * PI / 30.0)).unwrap();
         for (md, w) in modes.iter().zip(want) {
             let rel = (md.eigenvalue_im_rad_s - w).abs() / w;
             assert!(

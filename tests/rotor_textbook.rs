@@ -75,7 +75,7 @@ fn timoshenko(n: usize) -> f64 {
 
 /// First three bending frequencies (each appears twice: x and y planes), rad/s.
 fn fe_freqs(n_el: usize, timoshenko: bool) -> Vec<f64> {
-    let modes = modes_at(&shaft(n_el, timoshenko), 0.0).unwrap();
+    let modes = modes_at(&shaft(n_el, timoshenko), hydrorotor::units::RadPerS(0.0)).unwrap();
     modes
         .iter()
         .step_by(2)

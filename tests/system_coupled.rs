@@ -9,6 +9,7 @@ use hydrorotor::system::control::StaticGain;
 use hydrorotor::system::coupled::{CoupledSystem, Measured, StateLayout};
 use hydrorotor::system::example::{craig_bampton, default_rotor_full};
 use hydrorotor::system::response::{balanced_eigenvalues, eigenvalues};
+use hydrorotor::units::{Hz, RadPerS};
 use num_complex::Complex64;
 
 /// A small matrix-form rotor, f = 2, with a full (non-diagonal) mass matrix.
@@ -30,7 +31,7 @@ fn eq28_matches_hand_assembly_entry_by_entry() {
     let r = small_rotor();
     let p = ActuatorParams::paper_fig6();
     let omega = 2.0 * std::f64::consts::PI * 80.0;
-    let cs = CoupledSystem::new(&r, &p, omega, &[]).unwrap();
+    let cs = CoupledSystem::new(&r, &p, RadPerS(omega), &[]).unwrap();
     // Hand assembly: 2×2 inverse by the adjugate, blocks placed by hand, eq. 28–30.
     let (m11, m12, m21, m22) = (4.0, 0.5, 0.5, 2.0);
     let det = m11 * m22 - m12 * m21;
@@ -133,7 +134,7 @@ fn rigid_mass_rotor_reproduces_eq16_17() {
         dof_names: vec!["x".into(), "y".into()],
         speed_terms: Vec::new(),
     };
-    let cs = CoupledSystem::new(&r, &p, 0.0, &[]).unwrap();
+    let cs = CoupledSystem::new(&r, &p, Hz(0.0), &[]).unwrap();
     let freqs: Vec<f64> = (0..200).map(|i| 0.1 * 1.05f64.powi(i)).collect();
     let fr = cs.plant.freq_response(&freqs).unwrap();
     let mut worst: f64 = 0.0;
@@ -158,7 +159,7 @@ fn rigid_mass_rotor_reproduces_eq16_17() {
 fn closed_loop_poles_equal_eig_of_a_minus_bkc() {
     let r = small_rotor();
     let p = ActuatorParams::paper_fig6();
-    let cs = CoupledSystem::new(&r, &p, 300.0, &[]).unwrap();
+    let cs = CoupledSystem::new(&r, &p, RadPerS(300.0), &[]).unwrap();
     let k = faer::mat![
         [-2000.0, 300.0, -10.0, 1.0, 2e-6, 0.0],
         [100.0, -1500.0, 0.5, -8.0, 0.0, 1e-6]
@@ -231,9 +232,9 @@ fn bad_input_is_a_clear_error() {
     let p = ActuatorParams::paper_fig6();
     let mut r = small_rotor();
     r.bearing_jacobian = Mat::zeros(2, 3);
-    let e = CoupledSystem::new(&r, &p, 0.0, &[]).unwrap_err().to_string();
+    let e = CoupledSystem::new(&r, &p, Hz(0.0), &[]).unwrap_err().to_string();
     assert!(e.contains("bearing_jacobian") && e.contains("2×2"), "{e}");
-    let cs = CoupledSystem::new(&small_rotor(), &p, 0.0, &[]).unwrap();
+    let cs = CoupledSystem::new(&small_rotor(), &p, Hz(0.0), &[]).unwrap();
     let e = cs.closed_loop_a(&Mat::zeros(2, 5)).unwrap_err().to_string();
     assert!(e.contains("2×5") && e.contains("expected 2×6"), "{e}");
     let e = StaticGain::from_toml_str("gain = [[1, 2, 3, 4, 5, 6], [1, 2, 3]]\n", "k.toml")

@@ -9,6 +9,7 @@ use hydrorotor::actuator::transfer::{f_l, s_of_hz};
 use hydrorotor::actuator::ActuatorParams;
 use hydrorotor::system::coupled::{CoupledSystem, Measured};
 use hydrorotor::system::example::default_rotor_full;
+use hydrorotor::units::RadPerS;
 use hydrorotor::system::support::{
     dynamic_stiffness, support_coefficients, support_table, throttle_reading, SUPPORT_COLUMNS,
 };
@@ -135,7 +136,7 @@ fn coupled_state_space_equals_rotor_plus_support_dynamic_stiffness() {
     let speed = TAU * 100.0;
     let jl = rotor.bearing_jacobian();
     let f = rotor.n_dof();
-    let cs = CoupledSystem::new(rotor, &p, speed, &[]).unwrap();
+    let cs = CoupledSystem::new(rotor, &p, RadPerS(speed), &[]).unwrap();
     for gain in [None, Some(gain_with_cross_terms())] {
         let sys = cs.force_response_system(gain.as_ref()).unwrap();
         let mut worst: f64 = 0.0;

@@ -39,6 +39,17 @@ impl ActuatorOutputs {
 }
 
 /// Build the state-space model of the actuator driving the mass `p.mass_kg`.
+///
+/// ```
+/// use hydrorotor::actuator::{actuator_state_space, ActuatorParams, ModelKind};
+/// // Fig. 6 data, with a stiffer membrane pack: set what you change.
+/// let p = ActuatorParams { c_l_n_per_m: 2.0e6, ..ActuatorParams::default() };
+/// let sys = actuator_state_space(&p, ModelKind::Full).unwrap();
+/// assert!(sys.poles().unwrap().iter().all(|l| l.re < 0.0));
+/// // x_L/U_V near s = 0 (eq. 16): a positive static gain.
+/// let g = sys.eval_dense(hydrorotor::lti::C64::new(0.0, 1e-9)).unwrap();
+/// assert!(g[(0, 0)].re > 0.0);
+/// ```
 pub fn actuator_state_space(p: &ActuatorParams, kind: ModelKind) -> Result<StateSpace> {
     p.validate()?;
     let m = p.mass_kg;

@@ -25,7 +25,7 @@ impl std::str::FromStr for ModelKind {
             "full" => Ok(ModelKind::Full),
             "simplified" => Ok(ModelKind::Simplified),
             other => Err(crate::error::Error::invalid(
-                "--model",
+                "model",
                 format!("`{other}` is not a model; use `full` or `simplified`"),
             )),
         }

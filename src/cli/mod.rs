@@ -41,6 +41,44 @@ enum Command {
     System(system::SystemCmd),
 }
 
+/// The library names its own arguments; these are the flags that carry them. A library
+/// `InvalidArgument` or argument `OutOfRange` error anywhere in the chain is reported under the
+/// flag (`invalid free: …` → `invalid --free: …`).
+const FLAG_OF: [(&str, &str); 11] = [
+    ("free", "--free"),
+    ("columns", "--columns"),
+    ("window", "--window"),
+    ("detrend", "--detrend"),
+    ("residual", "--residual"),
+    ("fmin_hz", "--fmin-hz"),
+    ("fmax_hz", "--fmax-hz"),
+    ("starts", "--starts"),
+    ("points", "--points"),
+    ("model", "--model"),
+    ("node", "--node"),
+];
+
+/// `msg` (the one-line report of `e`) with library argument names replaced by the CLI's flags.
+pub fn name_flags(mut msg: String, e: &anyhow::Error) -> String {
+    let flag = |name: &str| FLAG_OF.iter().find(|(n, _)| *n == name).map(|(_, f)| *f);
+    for cause in e.chain() {
+        match cause.downcast_ref::<hydrorotor::Error>() {
+            Some(hydrorotor::Error::InvalidArgument { what, .. }) => {
+                if let Some(f) = flag(what) {
+                    msg = msg.replacen(&format!("invalid {what}:"), &format!("invalid {f}:"), 1);
+                }
+            }
+            Some(hydrorotor::Error::OutOfRange { file, field, .. }) if file.is_empty() => {
+                if let Some(f) = flag(field) {
+                    msg = msg.replacen(&format!("field `{field}`"), &format!("field `{f}`"), 1);
+                }
+            }
+            _ => {}
+        }
+    }
+    msg
+}
+
 /// Run the parsed command.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {

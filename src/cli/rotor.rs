@@ -127,7 +127,7 @@ fn check_speed(s: f64) -> Result<()> {
 fn modal(a: ModalArgs) -> Result<()> {
     check_speed(a.speed_hz)?;
     let model = load_rotor(&a.model)?;
-    let mut modes = modes_at(&model, 2.0 * PI * a.speed_hz)?;
+    let mut modes = modes_at(&model, hydrorotor::units::Hz(a.speed_hz))?;
     modes.truncate(a.modes);
     if a.json {
         let list: Vec<serde_json::Value> = modes
@@ -264,7 +264,7 @@ fn unbalance_cmd(a: UnbalanceArgs) -> Result<()> {
 fn reduce(a: ReduceArgs) -> Result<()> {
     check_speed(a.ref_speed_hz)?;
     let model = load_rotor(&a.model)?;
-    let w = 2.0 * PI * a.ref_speed_hz;
+    let w = hydrorotor::units::Hz(a.ref_speed_hz);
     let red = if a.static_correction {
         ritz_reduce_static_corrected(&model, a.modes, w)?
     } else {

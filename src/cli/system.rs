@@ -253,7 +253,7 @@ fn ss(a: SsArgs) -> anyhow::Result<()> {
     let cs = hydrorotor::system::CoupledSystem::new(
         &ex.rotor,
         &act,
-        2.0 * std::f64::consts::PI * a.speed_hz,
+        hydrorotor::units::Hz(a.speed_hz),
         &extra,
     )?;
     let sys = cs.plant_with_forces(gain.as_ref().map(|g| &g.gain))?;

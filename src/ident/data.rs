@@ -254,13 +254,13 @@ impl TimeRecord {
     pub fn from_csv_text(text: &str, origin: &str, columns: &[&str; 4]) -> Result<Self> {
         if columns[2] == "-" && columns[3] == "-" {
             return Err(Error::invalid(
-                "--columns",
+                "columns",
                 "at least one of x_L and ΔP_V must be given",
             ));
         }
         if columns[0] == "-" || columns[1] == "-" {
             return Err(Error::invalid(
-                "--columns",
+                "columns",
                 "the time and input columns are required",
             ));
         }

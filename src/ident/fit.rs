@@ -48,7 +48,7 @@ impl std::str::FromStr for Residual {
             "log" => Ok(Residual::Log),
             "log-mag" => Ok(Residual::LogMag),
             other => Err(Error::invalid(
-                "--residual",
+                "residual",
                 format!("`{other}` is not a residual form; use complex, log or log-mag"),
             )),
         }
@@ -319,7 +319,7 @@ fn default_band(data: &FrfData, opts: &FitOptions) -> Result<[f64; 2]> {
         (None, Some(fs)) => 0.45 * fs,
         (None, None) => f[f.len() - 1],
     };
-    for (name, v) in [("--fmin-hz", lo), ("--fmax-hz", hi)] {
+    for (name, v) in [("fmin_hz", lo), ("fmax_hz", hi)] {
         if !(v.is_finite() && v >= 0.0) {
             return Err(Error::invalid(name, format!("{v} must be finite and ≥ 0")));
         }
@@ -410,6 +410,30 @@ fn stationary_covariance(
 }
 
 /// Fit the free parameters of `start` to the measured FRFs.
+///
+/// ```
+/// use hydrorotor::actuator::ActuatorParams;
+/// use hydrorotor::ident::fit::{fit, FitOptions};
+/// use hydrorotor::ident::model::InputHold;
+/// use hydrorotor::ident::spectral::WelchOptions;
+/// use hydrorotor::ident::synthetic::{noise_excited_record, NoiseTest};
+/// use hydrorotor::progress::NoProgress;
+/// // A synthetic noise test of the Fig. 6 actuator (8 s at 1024 Hz, ZOH input, 1 % sensor noise).
+/// let truth = ActuatorParams::paper_fig6();
+/// let test = NoiseTest { sample_rate_hz: 1024.0, n_samples: 1 << 13, ..NoiseTest::paper_default(3) };
+/// let (_, frf) = noise_excited_record(&truth, &test).unwrap().estimate_frf(&WelchOptions::new(512)).unwrap();
+/// let opts = FitOptions {
+///     fmin_hz: Some(2.0),
+///     fmax_hz: Some(450.0),
+///     hold: InputHold::ZeroOrderHold { sample_rate_hz: 1024.0 },
+///     ..FitOptions::default()
+/// };
+/// let res = fit(&frf, &truth, &opts, &NoProgress).unwrap();
+/// for e in &res.estimates {
+///     // c_L, K_pq, K_v, K* back within 4 standard errors of the truth
+///     assert!((e.estimate - e.start).abs() < 4.0 * e.std_error + 1e-12 * e.start.abs(), "{e:?}");
+/// }
+/// ```
 pub fn fit(
     data: &FrfData,
     start: &ActuatorParams,
@@ -418,10 +442,10 @@ pub fn fit(
 ) -> Result<FitResult> {
     start.validate()?;
     if opts.free.is_empty() {
-        return Err(Error::invalid("--free", "no parameter to fit"));
+        return Err(Error::invalid("free", "no parameter to fit"));
     }
     if opts.starts == 0 {
-        return Err(Error::invalid("--starts", "at least one start is needed"));
+        return Err(Error::invalid("starts", "at least one start is needed"));
     }
     let band = default_band(data, opts)?;
     let points = build_points(data, opts, band);
@@ -530,7 +554,7 @@ pub fn fit(
         .count();
     if opts.starts > 1 && agree < 2 {
         warnings.push(format!(
-            "only {agree} of {} starts reached the best minimum: the fit may have local minima; try more --starts or a better start",
+            "only {agree} of {} starts reached the best minimum: the fit may have local minima; try more starts or a better start",
             opts.starts
         ));
     }

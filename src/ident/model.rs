@@ -129,7 +129,7 @@ impl Param {
                 .find(|p| p.field() == item || p.short() == item)
                 .ok_or_else(|| {
                     Error::invalid(
-                        "--free",
+                        "free",
                         format!(
                             "`{item}` is not a fittable parameter; use any of {}",
                             Param::ALL.map(|p| p.short()).join(", ")
@@ -137,12 +137,12 @@ impl Param {
                     )
                 })?;
             if out.contains(&p) {
-                return Err(Error::invalid("--free", format!("`{item}` is listed twice")));
+                return Err(Error::invalid("free", format!("`{item}` is listed twice")));
             }
             out.push(p);
         }
         if out.is_empty() {
-            return Err(Error::invalid("--free", "no parameter given"));
+            return Err(Error::invalid("free", "no parameter given"));
         }
         Ok(out)
     }

@@ -40,7 +40,7 @@ impl std::str::FromStr for Window {
             "blackman" => Ok(Window::Blackman),
             "boxcar" => Ok(Window::Boxcar),
             other => Err(Error::invalid(
-                "--window",
+                "window",
                 format!("`{other}` is not a window; use hann, hamming, blackman or boxcar"),
             )),
         }
@@ -107,7 +107,7 @@ impl std::str::FromStr for Detrend {
             "constant" => Ok(Detrend::Constant),
             "linear" => Ok(Detrend::Linear),
             other => Err(Error::invalid(
-                "--detrend",
+                "detrend",
                 format!("`{other}` is not a detrend mode; use none, constant or linear"),
             )),
         }

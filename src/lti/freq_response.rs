@@ -299,7 +299,7 @@ impl FreqResponseEvaluator {
 
 /// `n` log-spaced frequencies from `fmin_hz` to `fmax_hz` inclusive.
 pub fn log_space_hz(fmin_hz: f64, fmax_hz: f64, n: usize) -> Result<Vec<f64>> {
-    for (name, v) in [("--fmin-hz", fmin_hz), ("--fmax-hz", fmax_hz)] {
+    for (name, v) in [("fmin_hz", fmin_hz), ("fmax_hz", fmax_hz)] {
         if !(v.is_finite() && v > 0.0) {
             return Err(Error::out_of_range(name, v, "must be finite and > 0 Hz"));
         }
@@ -307,11 +307,11 @@ pub fn log_space_hz(fmin_hz: f64, fmax_hz: f64, n: usize) -> Result<Vec<f64>> {
     if fmax_hz <= fmin_hz {
         return Err(Error::invalid(
             "frequency range",
-            format!("--fmax-hz {fmax_hz} must exceed --fmin-hz {fmin_hz}"),
+            format!("fmax_hz {fmax_hz} must exceed fmin_hz {fmin_hz}"),
         ));
     }
     if n < 2 {
-        return Err(Error::invalid("--points", format!("{n}: need at least 2 points")));
+        return Err(Error::invalid("points", format!("{n}: need at least 2 points")));
     }
     let r = (fmax_hz / fmin_hz).ln();
     Ok((0..n)

@@ -8,6 +8,7 @@
 //! - [`unbalance`]: steady unbalance response and orbits vs speed.
 //! - [`reduction`]: Ritz reduction to a few modes (optionally with static correction).
 
+pub mod builder;
 pub mod campbell;
 pub mod fe;
 pub mod file;
@@ -16,5 +17,6 @@ pub mod model;
 pub mod reduction;
 pub mod unbalance;
 
+pub use builder::RotorBuilder;
 pub use file::{load_rotor, rotor_from_toml_str, to_matrix_toml};
 pub use model::{RotorModel, SpeedTerm};

@@ -132,8 +132,10 @@ pub fn classify_whirl(model: &RotorModel, shape: &[Complex64]) -> Whirl {
 
 /// All underdamped modes (Im λ > 0) at spin speed `speed_rad_s`, sorted by damped frequency.
 /// Overdamped (real) eigenvalues and rigid-body zeros are not modes and are left out.
-pub fn modes_at(model: &RotorModel, speed_rad_s: f64) -> Result<Vec<Mode>> {
-    modes_at_par(model, speed_rad_s, faer::get_global_parallelism())
+///
+/// `speed` is `Hz(..)` or `RadPerS(..)` ([`crate::units`]).
+pub fn modes_at(model: &RotorModel, speed: impl Into<crate::units::RadPerS>) -> Result<Vec<Mode>> {
+    modes_at_par(model, speed.into().0, faer::get_global_parallelism())
 }
 
 /// [`modes_at`] with faer's parallelism given explicitly (sweeps over speeds pass `Par::Seq`).

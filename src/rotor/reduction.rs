@@ -45,9 +45,10 @@ fn mass_normalised_modes(m: &Mat<f64>, k: &Mat<f64>) -> Result<(Vec<f64>, Mat<f6
     Ok(((0..f).map(|i| evd.S()[i]).collect(), phi))
 }
 
-/// Reduce `model` to its `n_modes` lowest undamped modes at `ref_speed_rad_s`.
-pub fn ritz_reduce(model: &RotorModel, n_modes: usize, ref_speed_rad_s: f64) -> Result<Reduction> {
-    reduce_impl(model, n_modes, ref_speed_rad_s, false)
+/// Reduce `model` to its `n_modes` lowest undamped modes at `ref_speed` (`Hz(..)` or
+/// `RadPerS(..)`, [`crate::units`]).
+pub fn ritz_reduce(model: &RotorModel, n_modes: usize, ref_speed: impl Into<crate::units::RadPerS>) -> Result<Reduction> {
+    reduce_impl(model, n_modes, ref_speed.into().0, false)
 }
 
 /// As [`ritz_reduce`], with the basis augmented by the static deflection shapes of the two
@@ -60,9 +61,9 @@ pub fn ritz_reduce(model: &RotorModel, n_modes: usize, ref_speed_rad_s: f64) -> 
 pub fn ritz_reduce_static_corrected(
     model: &RotorModel,
     n_modes: usize,
-    ref_speed_rad_s: f64,
+    ref_speed: impl Into<crate::units::RadPerS>,
 ) -> Result<Reduction> {
-    reduce_impl(model, n_modes, ref_speed_rad_s, true)
+    reduce_impl(model, n_modes, ref_speed.into().0, true)
 }
 
 fn reduce_impl(model: &RotorModel, n_modes: usize, ref_speed_rad_s: f64, correct: bool) -> Result<Reduction> {

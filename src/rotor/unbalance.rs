@@ -105,8 +105,8 @@ pub fn node_probe(model: &RotorModel, node: &str) -> Result<Probe> {
 }
 
 /// Complex response X (f entries) at spin speed `speed_rad_s`.
-pub fn response_at(model: &RotorModel, speed_rad_s: f64) -> Result<Vec<Complex64>> {
-    response_at_par(model, speed_rad_s, faer::get_global_parallelism())
+pub fn response_at(model: &RotorModel, speed: impl Into<crate::units::RadPerS>) -> Result<Vec<Complex64>> {
+    response_at_par(model, speed.into().0, faer::get_global_parallelism())
 }
 
 /// [`response_at`] with faer's parallelism given explicitly (the sweep passes `Par::Seq`).

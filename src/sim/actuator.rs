@@ -36,7 +36,7 @@ impl std::str::FromStr for SimModel {
             "linear" => Ok(SimModel::Linear),
             "simplified" => Ok(SimModel::Simplified),
             other => Err(Error::invalid(
-                "--model",
+                "model",
                 format!("`{other}` is not a model; use `nonlinear`, `linear` or `simplified`"),
             )),
         }

@@ -366,7 +366,7 @@ pub fn design_output_feedback(
     weights.validate()?;
     require_positive("design speed (Hz)", speed_hz)
         .or_else(|e| if speed_hz == 0.0 { Ok(()) } else { Err(e) })?;
-    let cs = CoupledSystem::new(rotor, actuator, 2.0 * std::f64::consts::PI * speed_hz, &[])?;
+    let cs = CoupledSystem::new(rotor, actuator, crate::units::Hz(speed_hz), &[])?;
     let s = scaled_problem(&cs, rotor, actuator, weights)?;
     let to_scaled = |k: &Mat<f64>| Mat::from_fn(2, Measured::COUNT, |i, j| k[(i, j)] * s.sy[j] / s.su[i]);
     let to_phys = |k: &Mat<f64>| Mat::from_fn(2, Measured::COUNT, |i, j| k[(i, j)] * s.su[i] / s.sy[j]);
@@ -461,7 +461,7 @@ pub fn design_lqr(
     weights: &DesignWeights,
 ) -> Result<(Mat<f64>, f64)> {
     weights.validate()?;
-    let cs = CoupledSystem::new(rotor, actuator, 2.0 * std::f64::consts::PI * speed_hz, &[])?;
+    let cs = CoupledSystem::new(rotor, actuator, crate::units::Hz(speed_hz), &[])?;
     let s = scaled_problem(&cs, rotor, actuator, weights)?;
     let r = Mat::from_fn(2, 2, |i, j| if i == j { s.r_diag[i] } else { 0.0 });
     let sol = care(&s.a, &s.b, &s.q, &r)?;
@@ -483,7 +483,7 @@ pub fn output_feedback_cost(
     gain: &Mat<f64>,
 ) -> Result<f64> {
     check_gain_shape(gain)?;
-    let cs = CoupledSystem::new(rotor, actuator, 2.0 * std::f64::consts::PI * speed_hz, &[])?;
+    let cs = CoupledSystem::new(rotor, actuator, crate::units::Hz(speed_hz), &[])?;
     let s = scaled_problem(&cs, rotor, actuator, weights)?;
     let k = Mat::from_fn(2, Measured::COUNT, |i, j| gain[(i, j)] * s.sy[j] / s.su[i]);
     Ok(evaluate(&s, &k)?.0)

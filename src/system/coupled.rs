@@ -24,6 +24,7 @@ use crate::error::{Error, Result};
 use crate::lti::freq_response::solve_dense_real;
 use crate::lti::StateSpace;
 use crate::rotor::RotorModel;
+use crate::units::RadPerS;
 use faer::Mat;
 
 /// Indices and names of the measured outputs y (the order of the controller gain's columns).
@@ -148,13 +149,15 @@ pub fn check_compatible(rotor: &RotorModel, actuator: &ActuatorParams, extra: &[
 impl CoupledSystem {
     /// Assemble eq. 25–30 for `rotor` with the two actuator axes `actuator` (both axes have the
     /// same parameters; `actuator.mass_kg` is the test-rig mass and is not used here) at rotor
-    /// speed `speed_rad_s`, with `extra` outputs appended after the six measured ones.
+    /// speed `speed` (`Hz(..)` or `RadPerS(..)`, see [`crate::units`]), with `extra` outputs
+    /// appended after the six measured ones.
     pub fn new(
         rotor: &RotorModel,
         actuator: &ActuatorParams,
-        speed_rad_s: f64,
+        speed: impl Into<RadPerS>,
         extra: &[OutputRow],
     ) -> Result<Self> {
+        let speed_rad_s = speed.into().0;
         check_compatible(rotor, actuator, extra)?;
         if !speed_rad_s.is_finite() {
             return Err(Error::invalid(
@@ -373,9 +376,9 @@ pub fn node_outputs(rotor: &RotorModel, known: &[OutputRow], node: usize) -> Res
                     row: (0..f).map(|j| if j == i { 1.0 } else { 0.0 }).collect(),
                 }),
                 None => Err(Error::invalid(
-                    "--node",
+                    "node",
                     format!(
-                        "node {node}: the rotor has no coordinate `{name}` (coordinates: {}); use --coordinate I",
+                        "node {node}: the rotor has no coordinate `{name}` (coordinates: {}); give the coordinate by index instead",
                         rotor.dof_names.join(", ")
                     ),
                 )),

@@ -50,7 +50,7 @@ pub fn loop_transfer(
 ) -> Result<StateSpace> {
     check_gain_shape(gain)?;
     crate::error::require_non_negative("rotor speed (Hz)", speed_hz)?;
-    let cs = CoupledSystem::new(rotor, actuator, std::f64::consts::TAU * speed_hz, &[])?;
+    let cs = CoupledSystem::new(rotor, actuator, crate::units::Hz(speed_hz), &[])?;
     loop_of(&cs, gain)
 }
 
@@ -120,7 +120,7 @@ pub fn loop_margins(
     }
     check_gain_shape(gain)?;
     crate::error::require_non_negative("rotor speed (Hz)", speed_hz)?;
-    let cs = CoupledSystem::new(rotor, actuator, std::f64::consts::TAU * speed_hz, &[])?;
+    let cs = CoupledSystem::new(rotor, actuator, crate::units::Hz(speed_hz), &[])?;
     let sys = loop_of(&cs, gain)?;
     let ev = FreqResponseEvaluator::new(&sys);
     let batch = |fs: &[f64]| -> Result<Vec<[[Complex64; 2]; 2]>> {

@@ -61,6 +61,20 @@ pub fn ellipse_major(x: Complex64, y: Complex64) -> f64 {
 /// Steady unbalance response of the coupled system at `speeds_hz` with the loop closed by
 /// `gain` (2×6, `u_V = −K y`) or open (`None`). `extra` outputs are appended to the six measured
 /// ones. Fails at a speed where iΩ is an eigenvalue of the system (undamped resonance).
+///
+/// ```
+/// use hydrorotor::actuator::ActuatorParams;
+/// use hydrorotor::progress::NoProgress;
+/// use hydrorotor::system::example::default_rotor_two_mode;
+/// use hydrorotor::system::response::{ellipse_major, unbalance_response};
+/// let ex = default_rotor_two_mode().unwrap();
+/// let speeds_hz = [20.0, 50.0, 100.0];
+/// let r = unbalance_response(&ex.rotor, &ActuatorParams::paper_fig6(), None, &ex.runner, &speeds_hz, &NoProgress)
+///     .unwrap();
+/// // Outputs: six measured (x_L, y_L, ẋ_L, ẏ_L, ΔP_Vx, ΔP_Vy), then the runner's x2, y2, α2, β2.
+/// let a: Vec<f64> = r.outputs.iter().map(|o| ellipse_major(o[6], o[7])).collect();
+/// assert!(a.iter().all(|v| v.is_finite() && *v > 0.0));
+/// ```
 pub fn unbalance_response(
     rotor: &RotorModel,
     actuator: &ActuatorParams,
@@ -87,7 +101,7 @@ pub fn unbalance_response(
         .par_iter()
         .map(|&s_hz| {
             let omega = TAU * s_hz;
-            let cs = CoupledSystem::new(rotor, actuator, omega, extra)?;
+            let cs = CoupledSystem::new(rotor, actuator, crate::units::RadPerS(omega), extra)?;
             let a = match gain {
                 Some(k) => cs.closed_loop_a(k)?,
                 None => cs.plant.a.clone(),
@@ -203,7 +217,7 @@ fn eigenvalues_par(
     speed_hz: f64,
     par: faer::Par,
 ) -> Result<Vec<Complex64>> {
-    let cs = CoupledSystem::new(rotor, actuator, TAU * speed_hz, &[])?;
+    let cs = CoupledSystem::new(rotor, actuator, crate::units::Hz(speed_hz), &[])?;
     let a = match gain {
         Some(k) => cs.closed_loop_a(k)?,
         None => cs.plant.a.clone(),

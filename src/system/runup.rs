@@ -273,7 +273,7 @@ pub fn run_up(
         .collect();
     let systems: Vec<CoupledSystem> = speeds
         .iter()
-        .map(|&w| CoupledSystem::new(rotor, actuator, w, extra))
+        .map(|&w| CoupledSystem::new(rotor, actuator, crate::units::RadPerS(w), extra))
         .collect::<Result<_>>()?;
     let first = &systems[0];
     let n = first.layout.n();
