@@ -24,10 +24,27 @@ fn main() -> hydrorotor::Result<()> {
     }
     let speeds_hz: Vec<f64> = (1..=250).map(f64::from).collect();
     let open = unbalance_response(&ex.rotor, &actuator, None, &ex.runner, &speeds_hz, &NoProgress)?;
-    let closed = unbalance_response(&ex.rotor, &actuator, Some(&design.gain), &ex.runner, &speeds_hz, &NoProgress)?;
+    let closed = unbalance_response(
+        &ex.rotor,
+        &actuator,
+        Some(&design.gain),
+        &ex.runner,
+        &speeds_hz,
+        &NoProgress,
+    )?;
     // Outputs: the six measured ones, then the runner's x2, y2, alpha2, beta2.
-    let a = |r: &UnbalanceResponse| r.outputs.iter().map(|o| ellipse_major(o[6], o[7])).collect::<Vec<f64>>();
-    let phi = |r: &UnbalanceResponse| r.outputs.iter().map(|o| ellipse_major(o[8], o[9])).collect::<Vec<f64>>();
+    let a = |r: &UnbalanceResponse| {
+        r.outputs
+            .iter()
+            .map(|o| ellipse_major(o[6], o[7]))
+            .collect::<Vec<f64>>()
+    };
+    let phi = |r: &UnbalanceResponse| {
+        r.outputs
+            .iter()
+            .map(|o| ellipse_major(o[8], o[9]))
+            .collect::<Vec<f64>>()
+    };
     for (what, open_v, closed_v, unit) in [
         ("A (runner displacement)", a(&open), a(&closed), "m"),
         ("φ (nutation angle)", phi(&open), phi(&closed), "rad"),
@@ -41,16 +58,29 @@ fn main() -> hydrorotor::Result<()> {
             100.0 * pc / po
         );
     }
-    let u_max = closed.voltage.iter().map(|v| v[0].norm().max(v[1].norm())).fold(0.0, f64::max);
+    let u_max = closed
+        .voltage
+        .iter()
+        .map(|v| v[0].norm().max(v[1].norm()))
+        .fold(0.0, f64::max);
     println!("largest valve voltage with control: {u_max:.3} V (nominal 10 V)");
-    let m = hydrorotor::system::margins::loop_margins(&ex.rotor, &actuator, &design.gain, 100.0, &MarginGrid::default())?;
+    let m = hydrorotor::system::margins::loop_margins(
+        &ex.rotor,
+        &actuator,
+        &design.gain,
+        100.0,
+        &MarginGrid::default(),
+    )?;
     for (axis, c) in ["U_Vx", "U_Vy"].iter().zip(&m.channels) {
         println!(
             "loop {axis} at 100 Hz: disk margin {:.3} at {:.1} Hz, phase margin {}",
             c.disk_margin.value,
             c.disk_margin.freq_hz,
             c.phase_margin_deg
-                .map_or("none (no crossover)".to_string(), |p| format!("{:.1}° at {:.1} Hz", p.value, p.freq_hz))
+                .map_or("none (no crossover)".to_string(), |p| format!(
+                    "{:.1}° at {:.1} Hz",
+                    p.value, p.freq_hz
+                ))
         );
     }
     println!(

@@ -29,7 +29,12 @@ fn main() -> hydrorotor::Result<()> {
     };
     let truth = ActuatorParams::paper_fig6();
     let res = fit(&frf, &truth, &opts, &NoProgress)?;
-    println!("{}: {} frequencies in {:?} Hz", path.display(), res.n_frequencies, res.band_hz);
+    println!(
+        "{}: {} frequencies in {:?} Hz",
+        path.display(),
+        res.n_frequencies,
+        res.band_hz
+    );
     for e in &res.estimates {
         println!(
             "{:>8} = {:.5e} ± {:.2} % (95 %: {:.4e} … {:.4e})",
@@ -40,7 +45,10 @@ fn main() -> hydrorotor::Result<()> {
             e.ci95[1]
         );
     }
-    println!("rms weighted residual {:.3} (≈ 1: misfit at the noise level)", res.rms_weighted_residual);
+    println!(
+        "rms weighted residual {:.3} (≈ 1: misfit at the noise level)",
+        res.rms_weighted_residual
+    );
     for w in &res.warnings {
         println!("warning: {w}");
     }

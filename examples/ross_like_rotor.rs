@@ -21,13 +21,20 @@ fn main() -> hydrorotor::Result<()> {
     println!("{} coordinates", rotor.n_dof());
     for rpm in [0.0, 4000.0] {
         let modes = modes_at(&rotor, Hz(rpm / 60.0))?;
-        let f: Vec<String> = modes.iter().take(6).map(|m| format!("{:.2}", m.freq_hz)).collect();
+        let f: Vec<String> = modes
+            .iter()
+            .take(6)
+            .map(|m| format!("{:.2}", m.freq_hz))
+            .collect();
         println!("{rpm:>6} rev/min: {} Hz", f.join(", "));
     }
     let speeds_hz: Vec<f64> = (0..=50).map(|k| 2.0 * k as f64).collect();
     let c = campbell(&rotor, &speeds_hz, 4, &NoProgress)?;
     for cs in c.critical_speeds() {
-        println!("critical speed {:.2} Hz (mode {}, {:?})", cs.speed_hz, cs.mode, cs.whirl);
+        println!(
+            "critical speed {:.2} Hz (mode {}, {:?})",
+            cs.speed_hz, cs.mode, cs.whirl
+        );
     }
     Ok(())
 }

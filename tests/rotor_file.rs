@@ -188,7 +188,9 @@ fn speed_tables_round_trip_through_matrix_form() {
         1,
     );
     let fe = rotor_from_toml_str(&text, "table.toml").unwrap();
-    let red = ritz_reduce(&fe, 10, hydrorotor::units::RadPerS(0.0)).unwrap().model;
+    let red = ritz_reduce(&fe, 10, hydrorotor::units::RadPerS(0.0))
+        .unwrap()
+        .model;
     for model in [fe, red] {
         assert_eq!(model.speed_terms.len(), 1);
         let back = rotor_from_toml_str(&to_matrix_toml(&model).unwrap(), "export.toml").unwrap();

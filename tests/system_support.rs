@@ -9,10 +9,10 @@ use hydrorotor::actuator::transfer::{f_l, s_of_hz};
 use hydrorotor::actuator::ActuatorParams;
 use hydrorotor::system::coupled::{CoupledSystem, Measured};
 use hydrorotor::system::example::default_rotor_full;
-use hydrorotor::units::RadPerS;
 use hydrorotor::system::support::{
     dynamic_stiffness, support_coefficients, support_table, throttle_reading, SUPPORT_COLUMNS,
 };
+use hydrorotor::units::RadPerS;
 use num_complex::Complex64;
 use std::f64::consts::TAU;
 

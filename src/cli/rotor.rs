@@ -9,7 +9,6 @@ use hydrorotor::rotor::reduction::{ritz_reduce, ritz_reduce_static_corrected};
 use hydrorotor::rotor::unbalance::{self, node_probe, unbalance_response};
 use hydrorotor::rotor::{load_rotor, to_matrix_toml};
 use hydrorotor::{Error, Result};
-use std::f64::consts::PI;
 use std::path::PathBuf;
 
 #[derive(Debug, Subcommand)]

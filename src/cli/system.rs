@@ -250,12 +250,8 @@ fn ss(a: SsArgs) -> anyhow::Result<()> {
         Some(n) => node_outputs(&ex.rotor, &ex.runner, n)?,
         None => Vec::new(),
     };
-    let cs = hydrorotor::system::CoupledSystem::new(
-        &ex.rotor,
-        &act,
-        hydrorotor::units::Hz(a.speed_hz),
-        &extra,
-    )?;
+    let cs =
+        hydrorotor::system::CoupledSystem::new(&ex.rotor, &act, hydrorotor::units::Hz(a.speed_hz), &extra)?;
     let sys = cs.plant_with_forces(gain.as_ref().map(|g| &g.gain))?;
     let desc = format!(
         "hydrorotor {} coupled rotor + active chamber system (eq. 25–30), rotor {}, actuator {}, {} Hz, {}",

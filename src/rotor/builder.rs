@@ -69,7 +69,13 @@ impl RotorBuilder {
     }
 
     /// Define a material and use it for the shaft sections and disks added after this call.
-    pub fn material(mut self, name: &str, density_kg_m3: f64, youngs_modulus_pa: f64, poisson_ratio: f64) -> Self {
+    pub fn material(
+        mut self,
+        name: &str,
+        density_kg_m3: f64,
+        youngs_modulus_pa: f64,
+        poisson_ratio: f64,
+    ) -> Self {
         self.spec.material.push(MaterialSpec {
             name: name.into(),
             density_kg_m3,
@@ -83,7 +89,13 @@ impl RotorBuilder {
 
     /// `count` equal Timoshenko elements of total length `length_m` (the next `count` elements
     /// along the shaft; element k joins nodes k and k+1).
-    pub fn shaft(mut self, count: usize, length_m: f64, outer_diameter_m: f64, inner_diameter_m: f64) -> Self {
+    pub fn shaft(
+        mut self,
+        count: usize,
+        length_m: f64,
+        outer_diameter_m: f64,
+        inner_diameter_m: f64,
+    ) -> Self {
         self.spec.shaft.push(ShaftSpec {
             length_m: length_m / count.max(1) as f64,
             outer_diameter_m,
@@ -185,7 +197,7 @@ impl RotorBuilder {
 
     /// Validate and assemble, with the errors the rotor file reader gives (origin `builder`).
     pub fn build(&self) -> Result<RotorModel> {
-        RotorFile::Fe(self.spec.clone()).to_model("rotor builder")
+        RotorFile::Fe(Box::new(self.spec.clone())).to_model("rotor builder")
     }
 }
 
@@ -215,10 +227,21 @@ mod tests {
     /// Bad input is refused at build() with the file reader's message.
     #[test]
     fn bad_input_refused_at_build() {
-        let e = RotorBuilder::new().shaft(2, 1.0, -0.05, 0.0).bearing(0, 1e6, 0.0).build().unwrap_err();
+        let e = RotorBuilder::new()
+            .shaft(2, 1.0, -0.05, 0.0)
+            .bearing(0, 1e6, 0.0)
+            .build()
+            .unwrap_err();
         let s = e.to_string();
-        assert!(s.contains("rotor builder") && s.contains("outer_diameter_m"), "{s}");
-        let e = RotorBuilder::new().shaft(2, 1.0, 0.05, 0.0).bearing(9, 1e6, 0.0).build().unwrap_err();
+        assert!(
+            s.contains("rotor builder") && s.contains("outer_diameter_m"),
+            "{s}"
+        );
+        let e = RotorBuilder::new()
+            .shaft(2, 1.0, 0.05, 0.0)
+            .bearing(9, 1e6, 0.0)
+            .build()
+            .unwrap_err();
         assert!(e.to_string().contains('9'), "{e}");
     }
 }

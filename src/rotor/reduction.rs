@@ -47,7 +47,11 @@ fn mass_normalised_modes(m: &Mat<f64>, k: &Mat<f64>) -> Result<(Vec<f64>, Mat<f6
 
 /// Reduce `model` to its `n_modes` lowest undamped modes at `ref_speed` (`Hz(..)` or
 /// `RadPerS(..)`, [`crate::units`]).
-pub fn ritz_reduce(model: &RotorModel, n_modes: usize, ref_speed: impl Into<crate::units::RadPerS>) -> Result<Reduction> {
+pub fn ritz_reduce(
+    model: &RotorModel,
+    n_modes: usize,
+    ref_speed: impl Into<crate::units::RadPerS>,
+) -> Result<Reduction> {
     reduce_impl(model, n_modes, ref_speed.into().0, false)
 }
 
