@@ -306,8 +306,8 @@ pub fn log_space_hz(fmin_hz: f64, fmax_hz: f64, n: usize) -> Result<Vec<f64>> {
     }
     if fmax_hz <= fmin_hz {
         return Err(Error::invalid(
-            "frequency range",
-            format!("fmax_hz {fmax_hz} must exceed fmin_hz {fmin_hz}"),
+            "fmax_hz",
+            format!("{fmax_hz} Hz must exceed fmin_hz = {fmin_hz} Hz"),
         ));
     }
     if n < 2 {
