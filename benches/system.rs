@@ -1,6 +1,6 @@
 //! Benches of the coupled-system hot paths: unbalance sweep (500 speeds), stability sweep,
 //! output-feedback design at 100 Hz, the actuator's support coefficients (10⁴ frequencies), the
-//! loop margins at one speed.
+//! loop margins at one speed, the uncertainty sweep (samples per second, one thread and all).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hydrorotor::actuator::ActuatorParams;
@@ -42,6 +42,29 @@ fn benches(c: &mut Criterion) {
                 .unwrap()
             })
         });
+    }
+    {
+        use hydrorotor::ident::model::Param;
+        use hydrorotor::system::uncertainty::{run_samples, Distribution, ParamRange, Spread, UncertaintySpec};
+        // The sweep of docs/python.md: 50 speeds, disk margin at 100 Hz, runner peaks; 16 samples
+        // per iteration, on one thread (samples/s per core) and on the default pool.
+        let dist = Distribution::Ranges(vec![
+            ParamRange { param: Param::CL, min: 1.4e6, max: 1.9e6, spread: Spread::Uniform },
+            ParamRange { param: Param::KPq, min: 2e-12, max: 8e-12, spread: Spread::LogUniform },
+        ]);
+        let spec = UncertaintySpec {
+            samples: 16,
+            seed: 1,
+            speeds_hz: (0..50).map(|i| 5.0 + 5.0 * i as f64).collect(),
+            margin_speeds_hz: vec![100.0],
+            node: Some(2),
+        };
+        let run = || {
+            run_samples(&two.rotor, &act, &two.runner, Some(&g.gain), &dist, &spec, 0..16, &NoProgress).unwrap()
+        };
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        c.bench_function("uncertainty 16 samples, 1 thread (two-mode)", |b| b.iter(|| one.install(run)));
+        c.bench_function("uncertainty 16 samples, all threads (two-mode)", |b| b.iter(run));
     }
     c.bench_function("design at 100 Hz (two-mode)", |b| {
         b.iter(|| design_output_feedback(&two.rotor, &act, 100.0, &DesignWeights::default(), None).unwrap())

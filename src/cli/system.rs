@@ -42,6 +42,9 @@ pub enum SystemCmd {
     /// Gain, phase and disk margins of the control loop at the valve inputs (loop-at-a-time and
     /// MIMO), at one rotor speed or over a speed range.
     Margins(super::system_loop::MarginsArgs),
+    /// Closed-loop robustness under actuator-parameter uncertainty: Monte Carlo over an
+    /// `identify` report's Gaussian or over ranges (stability, disk margin, unbalance peaks).
+    Uncertainty(Box<super::uncertainty::UncertaintyArgs>),
 }
 
 #[derive(Debug, Args)]
@@ -238,6 +241,7 @@ pub fn run(cmd: SystemCmd) -> anyhow::Result<()> {
         SystemCmd::Ss(a) => ss(a),
         SystemCmd::Support(a) => super::system_loop::support(a),
         SystemCmd::Margins(a) => super::system_loop::margins(a),
+        SystemCmd::Uncertainty(a) => super::uncertainty::run(*a),
     }
 }
 

@@ -14,6 +14,7 @@ pub mod orbit;
 pub mod support;
 #[cfg(feature = "plot")]
 pub mod svg;
+pub mod histogram;
 
 #[cfg(feature = "plot")]
 pub use svg::{render_svg, write_svg, SUPERSAMPLE};

@@ -14,5 +14,6 @@ pub mod margins;
 pub mod response;
 pub mod runup;
 pub mod support;
+pub mod uncertainty;
 
 pub use coupled::{CoupledSystem, Measured, OutputRow};
