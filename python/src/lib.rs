@@ -13,7 +13,7 @@ use hydrorotor::io::CsvTable;
 use hydrorotor::progress::NoProgress;
 use hydrorotor::rotor::RotorModel;
 use hydrorotor::system::coupled::OutputRow;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -482,22 +482,22 @@ impl PyRotor {
         serde_json::to_string(&v).map_err(err)
     }
 
-    /// Campbell diagram (the columns of `rotor campbell`) and its critical speeds (JSON).
+    /// Campbell diagram: the CSV text of `rotor campbell` (its `whirl` column is text) and the
+    /// critical speeds (JSON).
     #[pyo3(signature = (speeds_hz, modes = 6))]
-    fn campbell<'py>(
+    fn campbell(
         &self,
-        py: Python<'py>,
-        speeds_hz: PyReadonlyArray1<'py, f64>,
+        py: Python<'_>,
+        speeds_hz: PyReadonlyArray1<'_, f64>,
         modes: usize,
-    ) -> PyRes<(Bound<'py, PyDict>, String)> {
+    ) -> PyRes<(String, String)> {
         let s = vec_in(&speeds_hz);
         let model = &self.model;
         let c = py
             .detach(|| hydrorotor::rotor::campbell::campbell(model, &s, modes, &NoProgress))
             .map_err(err)?;
-        let t = csv_text_table(&c.to_csv_string())?;
         let crit = serde_json::to_string(&c.critical_speeds()).map_err(err)?;
-        Ok((table_out(py, &t)?, crit))
+        Ok((c.to_csv_string(), crit))
     }
 
     /// Unbalance response at a node (`x<N>`/`y<N>` coordinates, or `bearing`), the columns of
@@ -535,22 +535,6 @@ impl PyRotor {
             self.source
         )
     }
-}
-
-/// Parse CSV text written by the library back into a table (used where the library offers
-/// only the text form, so the columns are exactly the CLI's).
-fn csv_text_table(text: &str) -> PyRes<CsvTable> {
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let mut t = CsvTable::new(&header);
-    for l in lines.filter(|l| !l.is_empty()) {
-        let row: Result<Vec<f64>, _> = l
-            .split(',')
-            .map(|c| if c == "nan" { Ok(f64::NAN) } else { c.parse::<f64>() })
-            .collect();
-        t.push(row.map_err(err)?);
-    }
-    Ok(t)
 }
 
 // ---------------------------------------------------------------------------------------------

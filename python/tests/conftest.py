@@ -56,8 +56,14 @@ def read_csv(path_or_text) -> dict:
     text = Path(path_or_text).read_text() if isinstance(path_or_text, Path) else path_or_text
     rows = list(csv.reader([l for l in text.splitlines() if l and not l.startswith("#")]))
     header, body = rows[0], rows[1:]
-    data = np.array([[float(v) for v in r] for r in body], dtype=float).reshape(len(body), len(header))
-    return {h: data[:, i] for i, h in enumerate(header)}
+    out = {}
+    for i, h in enumerate(header):
+        col = [r[i] for r in body]
+        try:
+            out[h] = np.array([float(v) for v in col], dtype=float)
+        except ValueError:
+            out[h] = np.array(col, dtype=str)
+    return out
 
 
 def assert_tables_equal(a: dict, b: dict, rtol: float = 1e-12):
@@ -65,6 +71,9 @@ def assert_tables_equal(a: dict, b: dict, rtol: float = 1e-12):
     column that crosses zero is compared on its own scale)."""
     assert list(a) == list(b), (list(a), list(b))
     for k in a:
+        if np.asarray(a[k]).dtype.kind in "US":
+            assert list(a[k]) == list(b[k]), k
+            continue
         x, y = np.asarray(a[k], float), np.asarray(b[k], float)
         assert x.shape == y.shape, (k, x.shape, y.shape)
         scale = max(np.nanmax(np.abs(x)) if x.size else 0.0, 1e-300)

@@ -34,7 +34,7 @@ def test_actuator_from_toml_and_fields(examples, cli):
 @pytest.mark.parametrize("model", ["full", "simplified"])
 def test_bode_equals_cli(cli, model):
     f = np.array([0.1, 1.0, 2.2, 50.0, 110.0, 294.0, 1000.0, 2000.0])
-    _, out, _ = cli("actuator", "bode", "--model", model, "--freqs-hz", ",".join(map(repr, f)))
+    _, out, _ = cli("actuator", "bode", "--model", model, "--freqs-hz", ",".join(repr(float(v)) for v in f))
     assert_tables_equal(hr.Actuator.fig6().bode(f, model=model), read_csv(out))
 
 

@@ -16,7 +16,7 @@ Example::
 
     import numpy as np, hydrorotor as hr
     act = hr.Actuator.fig6()
-    print(act.info()["omega_beta_hz"])                  # 110.04 Hz (eq. 21)
+    print(act.info()["f_beta_hz"])                      # 110.04 Hz (eq. 21)
     fr = act.bode(np.logspace(-1, 3, 400))             # dict of arrays
     rotor = hr.Rotor.from_file("example")              # the built-in Fig. 9 rotor
     sys = hr.System(rotor, act)
@@ -70,6 +70,22 @@ def _m64(a: Any, name: str) -> np.ndarray:
     if arr.ndim != 2:
         raise ValueError(f"{name}: expected a 2-D array, got shape {arr.shape}")
     return arr
+
+
+def _parse_csv(text: str) -> Table:
+    """CSV text of the library (header, then rows) as a dict of arrays: numeric columns as
+    float64, text columns (such as ``whirl``) as str."""
+    lines = [l for l in text.splitlines() if l]
+    header = lines[0].split(",")
+    cells = [l.split(",") for l in lines[1:]]
+    out: Table = {}
+    for j, name in enumerate(header):
+        col = [r[j] for r in cells]
+        try:
+            out[name] = np.array([float(v) for v in col], dtype=np.float64)
+        except ValueError:
+            out[name] = np.array(col, dtype=str)
+    return out
 
 
 def _path(p: PathLike) -> str:
@@ -264,9 +280,9 @@ class Rotor:
         return json.loads(self._r.modal_json(speed_hz, modes))["modes"]
 
     def campbell(self, speeds_hz: Sequence[float], modes: int = 6) -> Table:
-        """Campbell diagram: the columns of ``rotor campbell``. The critical speeds are in
-        :meth:`critical_speeds`."""
-        return self._r.campbell(_f64(speeds_hz, "speeds_hz"), modes)[0]
+        """Campbell diagram: the columns of ``rotor campbell`` (``whirl`` as strings). The
+        critical speeds are in :meth:`critical_speeds`."""
+        return _parse_csv(self._r.campbell(_f64(speeds_hz, "speeds_hz"), modes)[0])
 
     def critical_speeds(self, speeds_hz: Sequence[float], modes: int = 6) -> List[Dict[str, Any]]:
         """Critical speeds (1× crossings of the tracked modes) over ``speeds_hz``."""
