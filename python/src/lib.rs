@@ -458,10 +458,10 @@ impl PyRotor {
     /// Damped modes at `speed_hz` (`rotor modal --json`), as JSON text.
     #[pyo3(signature = (speed_hz = 0.0, modes = 10))]
     fn modal_json(&self, py: Python<'_>, speed_hz: f64, modes: usize) -> PyRes<String> {
-        let w = parse_speeds_rad(speed_hz)?;
+        parse_speeds_rad(speed_hz)?;
         let model = &self.model;
         let mut ms = py
-            .detach(|| hydrorotor::rotor::modal::modes_at(model, w))
+            .detach(|| hydrorotor::rotor::modal::modes_at(model, hydrorotor::units::Hz(speed_hz)))
             .map_err(err)?;
         ms.truncate(modes);
         let list: Vec<serde_json::Value> = ms
@@ -772,7 +772,7 @@ fn system_state_space<'py>(
     let cs = hydrorotor::system::CoupledSystem::new(
         &rotor.model,
         &actuator.p,
-        std::f64::consts::TAU * speed_hz,
+        hydrorotor::units::Hz(speed_hz),
         &extra,
     )
     .map_err(err)?;
