@@ -45,12 +45,24 @@ fn benches(c: &mut Criterion) {
     }
     {
         use hydrorotor::ident::model::Param;
-        use hydrorotor::system::uncertainty::{run_samples, Distribution, ParamRange, Spread, UncertaintySpec};
+        use hydrorotor::system::uncertainty::{
+            run_samples, Distribution, ParamRange, Spread, UncertaintySpec,
+        };
         // The sweep of docs/python.md: 50 speeds, disk margin at 100 Hz, runner peaks; 16 samples
         // per iteration, on one thread (samples/s per core) and on the default pool.
         let dist = Distribution::Ranges(vec![
-            ParamRange { param: Param::CL, min: 1.4e6, max: 1.9e6, spread: Spread::Uniform },
-            ParamRange { param: Param::KPq, min: 2e-12, max: 8e-12, spread: Spread::LogUniform },
+            ParamRange {
+                param: Param::CL,
+                min: 1.4e6,
+                max: 1.9e6,
+                spread: Spread::Uniform,
+            },
+            ParamRange {
+                param: Param::KPq,
+                min: 2e-12,
+                max: 8e-12,
+                spread: Spread::LogUniform,
+            },
         ]);
         let spec = UncertaintySpec {
             samples: 16,
@@ -60,10 +72,22 @@ fn benches(c: &mut Criterion) {
             node: Some(2),
         };
         let run = || {
-            run_samples(&two.rotor, &act, &two.runner, Some(&g.gain), &dist, &spec, 0..16, &NoProgress).unwrap()
+            run_samples(
+                &two.rotor,
+                &act,
+                &two.runner,
+                Some(&g.gain),
+                &dist,
+                &spec,
+                0..16,
+                &NoProgress,
+            )
+            .unwrap()
         };
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-        c.bench_function("uncertainty 16 samples, 1 thread (two-mode)", |b| b.iter(|| one.install(run)));
+        c.bench_function("uncertainty 16 samples, 1 thread (two-mode)", |b| {
+            b.iter(|| one.install(run))
+        });
         c.bench_function("uncertainty 16 samples, all threads (two-mode)", |b| b.iter(run));
     }
     c.bench_function("design at 100 Hz (two-mode)", |b| {

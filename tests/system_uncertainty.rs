@@ -49,7 +49,17 @@ fn every_sample_equals_the_analyses_it_repeats() {
     let g = design_output_feedback(&ex.rotor, &act, 100.0, &DesignWeights::default(), None).unwrap();
     let dist = ranges();
     let sp = spec(12);
-    let out = run_samples(&ex.rotor, &act, &ex.runner, Some(&g.gain), &dist, &sp, 0..12, &NoProgress).unwrap();
+    let out = run_samples(
+        &ex.rotor,
+        &act,
+        &ex.runner,
+        Some(&g.gain),
+        &dist,
+        &sp,
+        0..12,
+        &NoProgress,
+    )
+    .unwrap();
     assert_eq!(out.len(), 12);
     let mut unstable = 0;
     for s in &out {
@@ -58,7 +68,10 @@ fn every_sample_equals_the_analyses_it_repeats() {
         a.k_v_m3_per_v_s = s.values[1];
         // Stability: the stability sweep of `system stability`, run on its own.
         let st = stability_sweep(&ex.rotor, &a, Some(&g.gain), &sp.speeds_hz).unwrap();
-        let worst = st.iter().map(|p| p.max_re_per_s).fold(f64::NEG_INFINITY, f64::max);
+        let worst = st
+            .iter()
+            .map(|p| p.max_re_per_s)
+            .fold(f64::NEG_INFINITY, f64::max);
         assert_eq!(s.max_re_per_s, worst, "sample {}", s.index);
         unstable += usize::from(!s.stable());
         // Disk margin: `system margins` at 100 Hz (0 when unstable there).
@@ -103,7 +116,17 @@ fn any_split_gives_the_same_outcomes() {
     let dist = ranges();
     let sp = spec(10);
     let run = |r: std::ops::Range<usize>| {
-        run_samples(&ex.rotor, &act, &ex.runner, Some(&g.gain), &dist, &sp, r, &NoProgress).unwrap()
+        run_samples(
+            &ex.rotor,
+            &act,
+            &ex.runner,
+            Some(&g.gain),
+            &dist,
+            &sp,
+            r,
+            &NoProgress,
+        )
+        .unwrap()
     };
     let whole = run(0..10);
     let mut parts = run(6..10);
@@ -134,7 +157,10 @@ fn a_degenerate_range_is_the_nominal_actuator() {
     };
     let out = run_samples(&ex.rotor, &act, &ex.runner, None, &dist, &sp, 0..3, &NoProgress).unwrap();
     let st = stability_sweep(&ex.rotor, &act, None, &sp.speeds_hz).unwrap();
-    let worst = st.iter().map(|p| p.max_re_per_s).fold(f64::NEG_INFINITY, f64::max);
+    let worst = st
+        .iter()
+        .map(|p| p.max_re_per_s)
+        .fold(f64::NEG_INFINITY, f64::max);
     for s in &out {
         // exp(ln c) may differ from c in the last bit: 1 ulp-level tolerance.
         assert!((s.values[0] / act.c_l_n_per_m - 1.0).abs() < 4e-16);
@@ -153,9 +179,16 @@ fn report_gaussian_is_refused_when_not_a_covariance() {
             {{"name": "k_v_m3_per_v_s", "estimate": 2e-5, "rel_std_error": 0.1}}],
           "correlation": [[1, 0.9, -0.9], [0.9, 1, 0.9], [-0.9, 0.9, 1]]}}"#
     );
-    let e = Distribution::from_report_json(&bad, "r.json").unwrap_err().to_string();
-    assert!(e.contains("r.json") && e.contains("positive semi-definite"), "{e}");
-    let e = Distribution::from_report_json("{}", "r.json").unwrap_err().to_string();
+    let e = Distribution::from_report_json(&bad, "r.json")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("r.json") && e.contains("positive semi-definite"),
+        "{e}"
+    );
+    let e = Distribution::from_report_json("{}", "r.json")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("not an identify report"), "{e}");
 }
 
@@ -186,7 +219,19 @@ fn cli_writes_samples_summary_and_plot_and_refuses_bad_input() {
         .arg(&g)
         .arg("--ranges")
         .arg(&r)
-        .args(["--samples", "16", "--seed", "9", "--speeds-hz", "5:237:30", "--margin-speeds-hz", "100", "--node", "2", "--out"])
+        .args([
+            "--samples",
+            "16",
+            "--seed",
+            "9",
+            "--speeds-hz",
+            "5:237:30",
+            "--margin-speeds-hz",
+            "100",
+            "--node",
+            "2",
+            "--out",
+        ])
         .arg(&csv)
         .arg("--summary")
         .arg(&sum)
@@ -214,7 +259,18 @@ fn cli_writes_samples_summary_and_plot_and_refuses_bad_input() {
         .arg(&g)
         .arg("--ranges")
         .arg(&r)
-        .args(["--samples", "16", "--seed", "9", "--speeds-hz", "5:237:30", "--margin-speeds-hz", "100", "--node", "2"])
+        .args([
+            "--samples",
+            "16",
+            "--seed",
+            "9",
+            "--speeds-hz",
+            "5:237:30",
+            "--margin-speeds-hz",
+            "100",
+            "--node",
+            "2",
+        ])
         .output()
         .unwrap();
     assert_eq!(String::from_utf8_lossy(&again.stdout), text);
@@ -225,14 +281,19 @@ fn cli_writes_samples_summary_and_plot_and_refuses_bad_input() {
         (vec!["--margin-speeds-hz", "100"], "--margin-speeds-hz"),
     ] {
         let mut c = bin();
-        c.args(["system", "uncertainty", "--ranges"]).arg(&r).args(["--speeds-hz", "5:250:10"]);
+        c.args(["system", "uncertainty", "--ranges"])
+            .arg(&r)
+            .args(["--speeds-hz", "5:250:10"]);
         if needle != "--margin-speeds-hz" {
             c.arg("--gain").arg(&g);
         }
         let o = c.args(&args).output().unwrap();
         let e = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
-        assert!(e.contains(needle) && e.trim().lines().count() == 1, "{args:?}: {e}");
+        assert!(
+            e.contains(needle) && e.trim().lines().count() == 1,
+            "{args:?}: {e}"
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -190,8 +190,7 @@ impl PyActuator {
         model: &str,
         sample_rate_hz: Option<f64>,
     ) -> PyRes<Bound<'py, PyDict>> {
-        let sys = hydrorotor::actuator::actuator_state_space(&self.p, model_kind(model)?)
-            .map_err(err)?;
+        let sys = hydrorotor::actuator::actuator_state_space(&self.p, model_kind(model)?).map_err(err)?;
         ss_out(py, &sys, sample_rate_hz)
     }
 
@@ -222,9 +221,8 @@ impl PyActuator {
         let nl = self.nl.unwrap_or_else(NonlinearParams::assumed_defaults);
         let amplitude = amplitude_v.unwrap_or(self.p.u_v0_v);
         hydrorotor::error::require_positive("sample_hz", sample_hz).map_err(err)?;
-        let need = |v: Option<f64>, name: &str| {
-            v.ok_or_else(|| err(format!("{name}: required for input {input}")))
-        };
+        let need =
+            |v: Option<f64>, name: &str| v.ok_or_else(|| err(format!("{name}: required for input {input}")));
         let (signal, duration) = match input {
             "samples" => {
                 let (t, u) = match (t_s, u_v) {
@@ -234,9 +232,7 @@ impl PyActuator {
                 let s = SampledSignal::new(t, u, "t_s/u_v").map_err(err)?;
                 let (t0, t1) = s.time_range_s();
                 if t0 > 0.0 {
-                    return Err(err(format!(
-                        "t_s starts at {t0} s; it must start at or before 0"
-                    )));
+                    return Err(err(format!("t_s starts at {t0} s; it must start at or before 0")));
                 }
                 let d = duration_s.unwrap_or(t1);
                 hydrorotor::error::require_positive("duration_s", d).map_err(err)?;
@@ -262,8 +258,9 @@ impl PyActuator {
                             o => return Err(err(format!("sweep: `{o}`; use linear or log"))),
                         },
                     ),
-                    "noise" => BandLimitedNoise::new(amplitude, freq_hz.unwrap_or(500.0), d, seed)
-                        .map(Signal::Noise),
+                    "noise" => {
+                        BandLimitedNoise::new(amplitude, freq_hz.unwrap_or(500.0), d, seed).map(Signal::Noise)
+                    }
                     o => {
                         return Err(err(format!(
                             "input: `{o}` is not a signal; use step, sine, chirp, noise or samples"
@@ -421,8 +418,8 @@ impl PyRotor {
             .map(|(&a, &b)| num_complex::Complex64::new(a, b))
             .collect();
         let names = dof_names.unwrap_or_else(|| (0..f).map(|i| format!("q{i}")).collect());
-        let model = RotorModel::new(m, mat_in(&d), mat_in(&g), mat_in(&k), mat_in(&j_l), u, names)
-            .map_err(err)?;
+        let model =
+            RotorModel::new(m, mat_in(&d), mat_in(&g), mat_in(&k), mat_in(&j_l), u, names).map_err(err)?;
         Ok(PyRotor {
             model,
             known: Vec::new(),
@@ -516,9 +513,7 @@ impl PyRotor {
             hydrorotor::rotor::unbalance::node_probe(model, node).map_err(err)?
         };
         let r = py
-            .detach(|| {
-                hydrorotor::rotor::unbalance::unbalance_response(model, &probe, &s, &NoProgress)
-            })
+            .detach(|| hydrorotor::rotor::unbalance::unbalance_response(model, &probe, &s, &NoProgress))
             .map_err(err)?;
         table_out(py, &hydrorotor::rotor::unbalance::to_csv_table(&r))
     }
@@ -529,11 +524,7 @@ impl PyRotor {
     }
 
     fn __repr__(&self) -> String {
-        format!(
-            "Rotor({} coordinates, from {})",
-            self.model.n_dof(),
-            self.source
-        )
+        format!("Rotor({} coordinates, from {})", self.model.n_dof(), self.source)
     }
 }
 
@@ -658,7 +649,9 @@ fn system_design(
     };
     if let Some(s) = structure {
         w.structure = serde_json::from_value(serde_json::Value::String(s.to_string())).map_err(|_| {
-            err(format!("structure: `{s}` is not a gain structure; use decentralised or full"))
+            err(format!(
+                "structure: `{s}` is not a gain structure; use decentralised or full"
+            ))
         })?;
     }
     let k0 = gain_in(start)?;
@@ -708,9 +701,7 @@ fn system_runup<'py>(
     use hydrorotor::system::runup::{run_up, RunUpSpec};
     let k = gain_in(gain)?;
     let extra = match node {
-        Some(n) => {
-            hydrorotor::system::coupled::node_outputs(&rotor.model, &rotor.known, n).map_err(err)?
-        }
+        Some(n) => hydrorotor::system::coupled::node_outputs(&rotor.model, &rotor.known, n).map_err(err)?,
         None => Vec::new(),
     };
     let spec = RunUpSpec {
@@ -764,9 +755,7 @@ fn system_state_space<'py>(
     let k = gain_in(gain)?;
     hydrorotor::error::require_non_negative("speed_hz", speed_hz).map_err(err)?;
     let extra = match node {
-        Some(n) => {
-            hydrorotor::system::coupled::node_outputs(&rotor.model, &rotor.known, n).map_err(err)?
-        }
+        Some(n) => hydrorotor::system::coupled::node_outputs(&rotor.model, &rotor.known, n).map_err(err)?,
         None => Vec::new(),
     };
     let cs = hydrorotor::system::CoupledSystem::new(
@@ -859,9 +848,9 @@ fn identify(
         _ => return Err(err("identify: give data=CSV or frf=CSV (one of them)")),
     };
     let hold = if zoh_input {
-        let fs = frf_data.sample_rate_hz.ok_or_else(|| {
-            err("zoh_input: the sample rate is unknown: give sample_rate_hz with frf")
-        })?;
+        let fs = frf_data
+            .sample_rate_hz
+            .ok_or_else(|| err("zoh_input: the sample rate is unknown: give sample_rate_hz with frf"))?;
         InputHold::ZeroOrderHold { sample_rate_hz: fs }
     } else {
         InputHold::Continuous

@@ -133,7 +133,10 @@ fn print_summary(s: &UncertaintySummary, elapsed_s: f64) {
         s.unstable, s.samples, s.p_unstable, s.p_unstable_ci95[0], s.p_unstable_ci95[1]
     );
     if let Some(n) = s.disk_margin_below_floor {
-        eprintln!("MIMO disk margin below {DISK_MARGIN_FLOOR}: {n} of {} samples", s.samples);
+        eprintln!(
+            "MIMO disk margin below {DISK_MARGIN_FLOOR}: {n} of {} samples",
+            s.samples
+        );
     }
     eprintln!(
         "{:<16} {:>7} {:>13} {:>13} {:>13} {:>13} {:>13}",

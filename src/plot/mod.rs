@@ -10,11 +10,11 @@ pub mod bode;
 pub mod campbell;
 pub mod eigenvalues;
 pub mod fit_overlay;
+pub mod histogram;
 pub mod orbit;
 pub mod support;
 #[cfg(feature = "plot")]
 pub mod svg;
-pub mod histogram;
 
 #[cfg(feature = "plot")]
 pub use svg::{render_svg, write_svg, SUPERSAMPLE};

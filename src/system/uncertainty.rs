@@ -138,7 +138,9 @@ impl Distribution {
                 format!("not an identify report (estimates, correlation, fitted): {e}"),
             )
         })?;
-        r.fitted.validate().map_err(|e| Error::invalid(origin, e.to_string()))?;
+        r.fitted
+            .validate()
+            .map_err(|e| Error::invalid(origin, e.to_string()))?;
         let n = r.estimates.len();
         if n == 0 {
             return Err(Error::invalid(origin, "the report has no estimates"));
@@ -154,13 +156,23 @@ impl Distribution {
         let mut sd = Vec::with_capacity(n);
         for e in &r.estimates {
             let p = param_by_field(&e.name).ok_or_else(|| {
-                Error::invalid(origin, format!("estimate `{}` is not an actuator parameter", e.name))
+                Error::invalid(
+                    origin,
+                    format!("estimate `{}` is not an actuator parameter", e.name),
+                )
             })?;
             if params.contains(&p) {
-                return Err(Error::invalid(origin, format!("estimate `{}` appears twice", e.name)));
+                return Err(Error::invalid(
+                    origin,
+                    format!("estimate `{}` appears twice", e.name),
+                ));
             }
             if !(e.estimate.is_finite() && e.estimate > 0.0) {
-                return Err(Error::out_of_range(format!("{origin}: estimates.{}.estimate", e.name), e.estimate, "> 0"));
+                return Err(Error::out_of_range(
+                    format!("{origin}: estimates.{}.estimate", e.name),
+                    e.estimate,
+                    "> 0",
+                ));
             }
             if !(e.rel_std_error.is_finite() && (0.0..=10.0).contains(&e.rel_std_error)) {
                 return Err(Error::out_of_range(
@@ -412,6 +424,10 @@ fn grid_peak(speeds_hz: &[f64], values: &[f64]) -> Peak {
     }
 }
 
+/// What [`analyse`] finds for one sample: worst Re λ and its speed, smallest disk margin, and
+/// the orbit and nutation peaks.
+type Analysis = (f64, f64, Option<f64>, Option<Peak>, Option<Peak>);
+
 /// The analysis of one sample with actuator `act` (no parallelism inside; deterministic).
 fn analyse(
     rotor: &RotorModel,
@@ -419,7 +435,7 @@ fn analyse(
     gain: Option<&Mat<f64>>,
     extra: &[OutputRow],
     spec: &UncertaintySpec,
-) -> Result<(f64, f64, Option<f64>, Option<Peak>, Option<Peak>)> {
+) -> Result<Analysis> {
     let mut worst = (f64::NEG_INFINITY, spec.speeds_hz[0]);
     for &s in &spec.speeds_hz {
         let ev = eigenvalues(rotor, act, gain, s)?;
@@ -583,7 +599,10 @@ pub fn wilson_ci95(k: usize, n: usize) -> [f64; 2] {
     let den = 1.0 + z * z / n;
     let centre = (p + z * z / (2.0 * n)) / den;
     let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / den;
-    [(centre - half).max(0.0), (centre + half).min(1.0)]
+    // At k = 0 (k = n) the lower (upper) end is exactly 0 (1); the formula leaves rounding there.
+    let lo = if k == 0.0 { 0.0 } else { (centre - half).max(0.0) };
+    let hi = if k == n { 1.0 } else { (centre + half).min(1.0) };
+    [lo, hi]
 }
 
 /// Quantile `q` of sorted values by linear interpolation (numpy's default "linear" method).
@@ -646,7 +665,10 @@ pub fn summarize(dist: &Distribution, outcomes: &[SampleOutcome]) -> Uncertainty
         None
     };
     for (name, get) in [
-        ("peak_major_m", (|s: &SampleOutcome| s.peak_major) as fn(&SampleOutcome) -> Option<Peak>),
+        (
+            "peak_major_m",
+            (|s: &SampleOutcome| s.peak_major) as fn(&SampleOutcome) -> Option<Peak>,
+        ),
         ("peak_tilt_rad", |s: &SampleOutcome| s.peak_tilt),
     ] {
         let v: Vec<(usize, f64)> = o
@@ -662,7 +684,11 @@ pub fn summarize(dist: &Distribution, outcomes: &[SampleOutcome]) -> Uncertainty
         samples: n,
         params: dist.params().iter().map(|p| p.field().to_string()).collect(),
         unstable,
-        p_unstable: if n > 0 { unstable as f64 / n as f64 } else { f64::NAN },
+        p_unstable: if n > 0 {
+            unstable as f64 / n as f64
+        } else {
+            f64::NAN
+        },
         p_unstable_ci95: wilson_ci95(unstable, n),
         disk_margin_below_floor: below,
         metrics,
@@ -743,7 +769,10 @@ mod tests {
         assert!((hi - z2 / (100.0 + z2)).abs() < 1e-15);
         // 50 of 100: centre 0.5, half-width 0.0962 (textbook value 0.4038…0.5962).
         let [lo, hi] = wilson_ci95(50, 100);
-        assert!((lo - 0.403_831).abs() < 1e-6 && (hi - 0.596_169).abs() < 1e-6, "{lo} {hi}");
+        assert!(
+            (lo - 0.403_831).abs() < 1e-6 && (hi - 0.596_169).abs() < 1e-6,
+            "{lo} {hi}"
+        );
     }
 
     #[test]
@@ -757,7 +786,9 @@ mod tests {
 
     #[test]
     fn cholesky_reproduces_covariance_and_accepts_perfect_correlation() {
-        let a = Mat::from_fn(3, 3, |i, j| [[4.0, 2.0, 0.4], [2.0, 2.0, 0.1], [0.4, 0.1, 1.0]][i][j]);
+        let a = Mat::from_fn(3, 3, |i, j| {
+            [[4.0, 2.0, 0.4], [2.0, 2.0, 0.1], [0.4, 0.1, 1.0]][i][j]
+        });
         let l = cholesky_psd(&a).unwrap();
         for i in 0..3 {
             for j in 0..3 {
@@ -783,7 +814,9 @@ mod tests {
           "correlation":[[1.0,0.5],[0.5,1.0]]}"#;
         let (d, _) = Distribution::from_report_json(report, "r.json").unwrap();
         let n = 20_000;
-        let x: Vec<Vec<f64>> = (0..n).map(|i| d.draw(1, i).iter().map(|v| v.ln()).collect()).collect();
+        let x: Vec<Vec<f64>> = (0..n)
+            .map(|i| d.draw(1, i).iter().map(|v| v.ln()).collect())
+            .collect();
         let mean = |k: usize| x.iter().map(|r| r[k]).sum::<f64>() / n as f64;
         let (m0, m1) = (mean(0), mean(1));
         assert!((m0 - 2f64.ln()).abs() < 4.0 * 0.1 / (n as f64).sqrt());
