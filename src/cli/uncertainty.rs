@@ -172,25 +172,39 @@ fn plot(
                 .collect(),
             _ => continue,
         };
-        let (label, limit) = match m.name.as_str() {
-            "max_re_per_s" => ("max Re λ over speed (1/s)", Some((0.0, "stability limit"))),
-            "min_disk_margin" => ("MIMO disk margin", Some((DISK_MARGIN_FLOOR, "floor 0.3"))),
-            "peak_major_m" => ("peak orbit major semi-axis (m)", None),
-            _ => ("peak nutation angle (rad)", None),
+        // Peaks in µm and µrad (tick labels of 1e-4-sized values collide); a limit line only
+        // where it lies inside the data's range, else the panel title says where it is.
+        let (label, scale, limit) = match m.name.as_str() {
+            "max_re_per_s" => ("max Re λ over speed (1/s)", 1.0, Some((0.0, "stability limit"))),
+            "min_disk_margin" => ("MIMO disk margin", 1.0, Some((DISK_MARGIN_FLOOR, "floor 0.3"))),
+            "peak_major_m" => ("peak orbit major semi-axis (µm)", 1e6, None),
+            _ => ("peak nutation angle (µrad)", 1e6, None),
         };
-        panels.push(histogram_panel(
-            &m.name,
-            label,
-            &values,
-            40,
-            [m.q05, m.q50, m.q95],
-            limit,
-        ));
+        let values: Vec<f64> = values.iter().map(|v| v * scale).collect();
+        let (lo, hi) = values
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        let (limit, title) = match limit {
+            Some((x, name)) if x >= lo && x <= hi => (Some((x, name)), m.name.clone()),
+            Some((x, name)) => (
+                None,
+                format!(
+                    "{} ({name} at {x}: {} the range)",
+                    m.name,
+                    if x < lo { "below" } else { "above" }
+                ),
+            ),
+            None => (None, m.name.clone()),
+        };
+        let q = [m.q05 * scale, m.q50 * scale, m.q95 * scale];
+        panels.push(histogram_panel(&title, label, &values, 40, q, limit));
     }
     hydrorotor::plot::render_svg(
         &format!(
-            "Closed loop under parameter uncertainty: {} samples, P(unstable) = {:.4}",
-            s.samples, s.p_unstable
+            "Closed loop under parameter uncertainty: {} of {} samples unstable (P ≤ {:.2e}, Wilson 95 %)",
+            s.unstable, s.samples, s.p_unstable_ci95[1]
         ),
         &panels,
         2,
