@@ -45,8 +45,9 @@ enum Command {
 /// The library names its own arguments; these are the flags that carry them. A library
 /// `InvalidArgument` or argument `OutOfRange` error anywhere in the chain is reported under the
 /// flag (`invalid free: …` → `invalid --free: …`).
-const FLAG_OF: [(&str, &str); 11] = [
+const FLAG_OF: [(&str, &str); 12] = [
     ("free", "--free"),
+    ("samples", "--samples"),
     ("columns", "--columns"),
     ("window", "--window"),
     ("detrend", "--detrend"),

@@ -82,12 +82,7 @@ pub fn run(a: UncertaintyArgs) -> anyhow::Result<()> {
         margin_speeds_hz: margin_speeds,
         node: a.node,
     };
-    spec.validate().map_err(|e| match e {
-        Error::OutOfRange { value, allowed, .. } if value == a.samples as f64 => {
-            Error::out_of_range("--samples", value, allowed)
-        }
-        other => other,
-    })?;
+    spec.validate()?;
     let pb = progress(a.samples as u64, "uncertainty");
     let t0 = std::time::Instant::now();
     let out = run_samples(

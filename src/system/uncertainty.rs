@@ -357,7 +357,7 @@ impl UncertaintySpec {
     pub fn validate(&self) -> Result<()> {
         if self.samples == 0 || self.samples > MAX_SAMPLES {
             return Err(Error::out_of_range(
-                "number of samples",
+                "samples",
                 self.samples as f64,
                 format!("1…{MAX_SAMPLES}"),
             ));
