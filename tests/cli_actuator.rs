@@ -85,7 +85,7 @@ fn info_json_has_the_documented_keys() {
     let mut want = vec![
         "b_n_per_v",
         "c_k_s",
-        "d_l_ns_per_m",
+        "d_l_n_s_per_m",
         "omega_k_rad_s",
         "cutoff_hz",
         "f_alpha_hz",
@@ -249,11 +249,18 @@ fn negative_numbers_reach_the_range_checks_and_errors_say_things_once() {
         stderr.contains("--fmin-hz") && stderr.contains("-1") && stderr.contains("> 0"),
         "{stderr}"
     );
-    let out = run(&["system", "stability", "--speeds-hz", "-1:10:5"]);
+    let out = run(&[
+        "system",
+        "stability",
+        "--speeds-hz",
+        "-1:10",
+        "--speed-points",
+        "5",
+    ]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("--speeds-hz") && stderr.contains("-1:10:5"),
+        stderr.contains("--speeds-hz") && stderr.contains("-1:10"),
         "{stderr}"
     );
     // A missing file: the OS error appears once.

@@ -24,8 +24,8 @@ fn friswell() -> RotorModel {
 /// The same rotor with 200 N·s/m bearing damping (finite resonance peaks).
 fn friswell_damped() -> RotorModel {
     let t = friswell_text().replace(
-        "k_yy_n_m = 1e6\n",
-        "k_yy_n_m = 1e6\nc_xx_ns_m = 200.0\nc_yy_ns_m = 200.0\n",
+        "kyy_n_per_m = 1e6\n",
+        "kyy_n_per_m = 1e6\ncxx_n_s_per_m = 200.0\ncyy_n_s_per_m = 200.0\n",
     );
     rotor_from_toml_str(&t, "friswell-damped.toml").unwrap()
 }
@@ -167,7 +167,7 @@ fn jeffcott_closed_form() {
     let t = hydrorotor::rotor::unbalance::to_csv_table(&r);
     assert_eq!(
         t.header.join(","),
-        "speed_hz,x_amp_m,x_phase_deg,y_amp_m,y_phase_deg,major_m,tilt_rad"
+        "speed_hz,x_amp_m,x_phase_deg,y_amp_m,y_phase_deg,major_m,major_angle_rad"
     );
 }
 
@@ -214,8 +214,8 @@ fn reduction_keeps_modes_and_unbalance_response() {
 fn bearing_tables_interpolate_linearly() {
     let base = friswell_text();
     let table = base.replacen(
-        "node = 0\nk_xx_n_m = 1e6\nk_yy_n_m = 1e6\n",
-        "node = 0\nspeeds_hz = [0.0, 100.0]\nk_xx_n_m = [1e6, 2e6]\nk_yy_n_m = 1e6\nc_xy_ns_m = [0.0, 40.0]\n",
+        "node = 0\nkxx_n_per_m = 1e6\nkyy_n_per_m = 1e6\n",
+        "node = 0\nspeeds_hz = [0.0, 100.0]\nkxx_n_per_m = [1e6, 2e6]\nkyy_n_per_m = 1e6\ncxy_n_s_per_m = [0.0, 40.0]\n",
         1,
     );
     assert_ne!(table, base);
@@ -223,8 +223,8 @@ fn bearing_tables_interpolate_linearly() {
     assert_eq!(mt.speed_terms.len(), 1);
     let with = |k: f64, c: f64| {
         let t = base.replacen(
-            "node = 0\nk_xx_n_m = 1e6\n",
-            &format!("node = 0\nk_xx_n_m = {k}\nc_xy_ns_m = {c}\n"),
+            "node = 0\nkxx_n_per_m = 1e6\n",
+            &format!("node = 0\nkxx_n_per_m = {k}\ncxy_n_s_per_m = {c}\n"),
             1,
         );
         rotor_from_toml_str(&t, "const.toml").unwrap()
@@ -242,13 +242,13 @@ fn bearing_tables_interpolate_linearly() {
         }
     }
     let e = rotor_from_toml_str(
-        &table.replace("k_xx_n_m = [1e6, 2e6]", "k_xx_n_m = [1e6, 2e6, 3e6]"),
+        &table.replace("kxx_n_per_m = [1e6, 2e6]", "kxx_n_per_m = [1e6, 2e6, 3e6]"),
         "bad.toml",
     )
     .unwrap_err()
     .to_string();
     assert!(
-        e.contains("`[[bearing]]` #1 (node 0)") && e.contains("k_xx_n_m"),
+        e.contains("`[[bearing]]` #1 (node 0)") && e.contains("kxx_n_per_m"),
         "{e}"
     );
 }

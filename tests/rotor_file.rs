@@ -162,7 +162,7 @@ fn other_fe_errors() {
         e.contains("`[[disk]]` #1 (node 2)") && e.contains("not both"),
         "{e}"
     );
-    let e = err_of(&fe_text().replacen("k_xx_n_m = 1e6", "k_xx_n_m = -1e6", 1));
+    let e = err_of(&fe_text().replacen("kxx_n_per_m = 1e6", "kxx_n_per_m = -1e6", 1));
     assert!(
         e.contains("`[[bearing]]` #1 (node 0)") && e.contains(">= 0"),
         "{e}"
@@ -183,8 +183,8 @@ fn other_fe_errors() {
 fn speed_tables_round_trip_through_matrix_form() {
     use hydrorotor::rotor::reduction::ritz_reduce;
     let text = fe_text().replacen(
-        "node = 0\nk_xx_n_m = 1e6\nk_yy_n_m = 1e6\n",
-        "node = 0\nspeeds_hz = [0.0, 30.0, 90.0]\nk_xx_n_m = [1e6, 1.3e6, 2e6]\nk_yy_n_m = 1e6\nc_xx_ns_m = [0.0, 50.0, 80.0]\nk_xy_n_m = [0.0, 1e5, 3e5]\n",
+        "node = 0\nkxx_n_per_m = 1e6\nkyy_n_per_m = 1e6\n",
+        "node = 0\nspeeds_hz = [0.0, 30.0, 90.0]\nkxx_n_per_m = [1e6, 1.3e6, 2e6]\nkyy_n_per_m = 1e6\ncxx_n_s_per_m = [0.0, 50.0, 80.0]\nkxy_n_per_m = [0.0, 1e5, 3e5]\n",
         1,
     );
     let fe = rotor_from_toml_str(&text, "table.toml").unwrap();

@@ -78,7 +78,7 @@ fn example_5_9_2_anisotropic_bearings() {
         "/examples/rotor-friswell-5-9-1.toml"
     ))
     .unwrap()
-    .replace("k_yy_n_m = 1e6", "k_yy_n_m = 0.8e6");
+    .replace("kyy_n_per_m = 1e6", "kyy_n_per_m = 0.8e6");
     let m = hydrorotor::rotor::rotor_from_toml_str(&text, "friswell-5-9-2.toml").unwrap();
     let cases = [
         (

@@ -49,7 +49,9 @@ fn design_then_unbalance_and_export() {
             "system",
             "unbalance",
             "--speeds-hz",
-            "1:250:50",
+            "1:250",
+            "--speed-points",
+            "50",
             "--node",
             "2",
             "--gain",
@@ -61,7 +63,7 @@ fn design_then_unbalance_and_export() {
         .unwrap();
     assert!(st.success());
     let text = std::fs::read_to_string(&csv).unwrap();
-    assert!(text.starts_with("speed_hz,x_amp_m,x_phase_deg,y_amp_m,y_phase_deg,major_m,tilt_rad\n"));
+    assert!(text.starts_with("speed_hz,x_amp_m,x_phase_deg,y_amp_m,y_phase_deg,major_m,nutation_rad\n"));
     assert_eq!(text.lines().count(), 51);
     let json = tmp("ctrl.json");
     let st = bin()
@@ -124,7 +126,9 @@ fn bad_input_exits_2_with_one_line() {
             "system",
             "unbalance",
             "--speeds-hz",
-            "5:1:3",
+            "5:1",
+            "--speed-points",
+            "3",
             "--node",
             "2",
             "--out",
@@ -134,7 +138,9 @@ fn bad_input_exits_2_with_one_line() {
             "system",
             "unbalance",
             "--speeds-hz",
-            "1:5:3",
+            "1:5",
+            "--speed-points",
+            "3",
             "--node",
             "9",
             "--out",
@@ -163,7 +169,9 @@ fn unbalance_api617_report_on_stdout() {
                 "--node",
                 "2",
                 "--speeds-hz",
-                "1:150:300",
+                "1:150",
+                "--speed-points",
+                "300",
                 "--operating-hz",
                 op,
                 "--out",
@@ -259,7 +267,14 @@ fn stability_modes_out_and_plot() {
     // written with both panels.
     let (modes, summary, svg) = (tmp("modes.csv"), tmp("stab.csv"), tmp("stab.svg"));
     let out = bin()
-        .args(["system", "stability", "--speeds-hz", "0:200:21"])
+        .args([
+            "system",
+            "stability",
+            "--speeds-hz",
+            "0:200",
+            "--speed-points",
+            "21",
+        ])
         .args(["--out", summary.to_str().unwrap()])
         .args(["--modes-out", modes.to_str().unwrap()])
         .args(["--plot", svg.to_str().unwrap()])
@@ -289,7 +304,9 @@ fn stability_modes_out_and_plot() {
             "system",
             "stability",
             "--speeds-hz",
-            "0:200:21",
+            "0:200",
+            "--speed-points",
+            "21",
             "--plot-fmax-hz",
             "-1",
         ])
@@ -305,7 +322,16 @@ fn support_table_plot_and_reading() {
     let csv = tmp("support.csv");
     let svg = tmp("support.svg");
     let out = bin()
-        .args(["system", "support", "--freqs-hz", "2:400:50", "--at-hz", "51,192"])
+        .args([
+            "system",
+            "support",
+            "--freqs-hz",
+            "2:400",
+            "--points",
+            "50",
+            "--at-hz",
+            "51,192",
+        ])
         .args(["--out", csv.to_str().unwrap(), "--plot", svg.to_str().unwrap()])
         .output()
         .unwrap();
@@ -344,7 +370,16 @@ fn support_table_plot_and_reading() {
         "{design_err}"
     );
     let out = bin()
-        .args(["system", "support", "--freqs-hz", "10:20:3", "--at-hz", "51"])
+        .args([
+            "system",
+            "support",
+            "--freqs-hz",
+            "10:20",
+            "--points",
+            "3",
+            "--at-hz",
+            "51",
+        ])
         .args(["--gain", gain.to_str().unwrap()])
         .output()
         .unwrap();
@@ -356,10 +391,10 @@ fn support_table_plot_and_reading() {
     assert!(err.contains("→") && err.contains("throttle"), "{err}");
 
     for (args, flag) in [
-        (vec!["--freqs-hz", "0:10:5"], "--freqs-hz"),
-        (vec!["--freqs-hz", "5:1:5"], "--freqs-hz"),
+        (vec!["--freqs-hz", "0:10", "--points", "5"], "--freqs-hz"),
+        (vec!["--freqs-hz", "5:1", "--points", "5"], "--freqs-hz"),
         (vec!["--at-hz", "-3"], "--at-hz"),
-        (vec!["--freqs-hz", "1e-300:1e300:3"], "--freqs-hz"),
+        (vec!["--freqs-hz", "1e-300:1e300", "--points", "3"], "--freqs-hz"),
     ] {
         let bad = bin().args(["system", "support"]).args(&args).output().unwrap();
         assert_eq!(bad.status.code(), Some(2), "{args:?}");
@@ -413,7 +448,9 @@ fn margins_table_json_sweep_plot_and_errors() {
             "--gain",
             g,
             "--speeds-hz",
-            "50:150:3",
+            "50:150",
+            "--speed-points",
+            "3",
             "--points",
             "2000",
         ])
@@ -479,7 +516,9 @@ fn support_synthesises_a_gain_for_a_target_support() {
             "--gain-out",
             g,
             "--freqs-hz",
-            "51:51:1",
+            "51:51",
+            "--points",
+            "1",
         ])
         .args(["--plot", tmp("synth.svg").to_str().unwrap()])
         .output()
@@ -504,7 +543,16 @@ fn support_synthesises_a_gain_for_a_target_support() {
     assert!(svg.contains("synthesised for k,c = 2.78e6,1.37e4"));
     // The file is a gain the other commands take: close to the designed support, it is stable.
     let st = bin()
-        .args(["system", "stability", "--gain", g, "--speeds-hz", "1:250:26"])
+        .args([
+            "system",
+            "stability",
+            "--gain",
+            g,
+            "--speeds-hz",
+            "1:250",
+            "--speed-points",
+            "26",
+        ])
         .output()
         .unwrap();
     assert!(st.status.success());

@@ -209,7 +209,9 @@ pub struct DerivedQuantities {
     pub b_n_per_v: f64,
     /// C_K = K*/K_pq, s (eq. 12).
     pub c_k_s: f64,
-    /// d_L = A*²/K_pq + C_K c_L, N·s/m (eq. 14).
+    /// d_L = A*²/K_pq + C_K c_L, N·s/m (eq. 14). Key `d_l_n_s_per_m` in files (N·s/m written
+    /// `n_s_per_m` everywhere); the old `d_l_ns_per_m` is still read.
+    #[serde(rename = "d_l_n_s_per_m", alias = "d_l_ns_per_m")]
     pub d_l_ns_per_m: f64,
     /// ω_K = 1/C_K, rad/s (§3.1.5).
     pub omega_k_rad_s: f64,
@@ -232,7 +234,7 @@ impl DerivedQuantities {
             ("b_n_per_v", self.b_n_per_v, "N/V", "b = A*·K_v/K_pq (eq. 14)"),
             ("c_k_s", self.c_k_s, "s", "C_K = K*/K_pq (eq. 12)"),
             (
-                "d_l_ns_per_m",
+                "d_l_n_s_per_m",
                 self.d_l_ns_per_m,
                 "N·s/m",
                 "d_L = A*²/K_pq + C_K·c_L (eq. 14)",

@@ -1,6 +1,6 @@
 //! `hydrorotor actuator …`: derived constants and frequency response of the actuator.
 
-use super::common::{load_actuator, parse_list, write_or_stdout};
+use super::common::{load_actuator, parse_list};
 use clap::{Args, Subcommand};
 use hydrorotor::actuator::response::log_space_hz;
 use hydrorotor::actuator::{bode, BodeRoute, ModelKind};
@@ -63,7 +63,7 @@ pub struct BodeArgs {
     /// Exactly these frequencies, Hz, comma-separated (overrides --fmin-hz/--fmax-hz/--points).
     #[arg(allow_hyphen_values = true, long)]
     freqs_hz: Option<String>,
-    /// CSV output file; stdout when absent.
+    /// Output table, `.csv` or `.json` by extension; CSV on stdout when absent.
     #[arg(long)]
     out: Option<PathBuf>,
     /// SVG plot of amplitude and phase.
@@ -130,8 +130,9 @@ fn bode_cmd(a: BodeArgs) -> anyhow::Result<()> {
         Some(list) => parse_list("--freqs-hz", list)?,
         None => log_space_hz(a.fmin_hz, a.fmax_hz, a.points)?,
     };
+    super::common::check_table_out("--out", a.out.as_deref())?;
     let table = bode(&p, a.model, BodeRoute::StateSpace, &freqs)?;
-    write_or_stdout(a.out.as_deref(), &table.to_csv().to_csv_string())?;
+    super::common::write_table("--out", a.out.as_deref(), &table.to_csv())?;
     if let Some(plot) = &a.plot {
         let name = match a.model {
             ModelKind::Full => "full (eq. 13)",

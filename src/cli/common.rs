@@ -31,8 +31,11 @@ pub struct SsOutputArgs {
 }
 
 impl SsOutputArgs {
-    /// Check `--sample-rate-hz` (before the model is built).
+    /// Check `--sample-rate-hz` and the `.json` of `--out` (before the model is built).
     pub fn check(&self) -> Result<()> {
+        if let Some(p) = &self.out {
+            out_format("--out", p, &[OutFormat::Json])?;
+        }
         match self.sample_rate_hz {
             Some(fs) => hydrorotor::error::require_positive("--sample-rate-hz", fs),
             None => Ok(()),
@@ -95,36 +98,130 @@ pub fn parse_list(what: &str, text: &str) -> Result<Vec<f64>> {
         .collect()
 }
 
-/// Parse `A:B:N` (flag `flag`) into N equally spaced speeds in Hz: 0 ≤ A ≤ B, 2 ≤ N ≤ 10⁶, or
-/// N = 1 with A = B.
-pub fn parse_speeds(flag: &str, text: &str) -> Result<Vec<f64>> {
-    let bad =
-        |m: &str| hydrorotor::Error::invalid(flag, format!("`{text}`: {m} (expected A:B:N, e.g. 1:250:500)"));
-    let parts: Vec<&str> = text.split(':').map(str::trim).collect();
-    let [a, b, n] = parts.as_slice() else {
-        return Err(bad("needs three fields"));
+/// Parse a speed (or frequency) range, Hz: `A:B` with `count` points (flag `count_flag`),
+/// equally spaced from A to B inclusive (0 ≤ A ≤ B, 2 ≤ N ≤ 10⁶, or N = 1 with A = B), or a
+/// comma-separated list `a,b,c` (then without a count).
+///
+/// `A:B:N` is refused: MATLAB and numpy users read it as start:step:stop, so the count is named.
+pub fn parse_speeds(flag: &str, text: &str, count: Option<usize>, count_flag: &str) -> Result<Vec<f64>> {
+    let bad = |m: &str| {
+        hydrorotor::Error::invalid(
+            flag,
+            format!("`{text}`: {m} (write `{flag} A:B {count_flag} N` for N points from A to B Hz, or a list `{flag} 10,50,100`)"),
+        )
     };
-    let a: f64 = a.parse().map_err(|_| bad("A is not a number"))?;
-    let b: f64 = b.parse().map_err(|_| bad("B is not a number"))?;
-    let n: usize = n.parse().map_err(|_| bad("N is not a whole number"))?;
-    if !(a.is_finite() && b.is_finite()) || a < 0.0 || b < a {
-        return Err(bad("need 0 <= A <= B"));
-    }
-    if n > 1_000_000 {
-        return Err(bad("N must be <= 1000000"));
-    }
-    if n < 1 || (n == 1 && b != a) {
-        return Err(bad("N must be >= 2 (or 1 with A = B)"));
-    }
-    Ok((0..n)
-        .map(|i| {
-            if n == 1 {
-                a
-            } else {
-                a + (b - a) * i as f64 / (n - 1) as f64
+    let parts: Vec<&str> = text.split(':').map(str::trim).collect();
+    let values: Vec<f64> = match parts.as_slice() {
+        [list] => {
+            if count.is_some() {
+                return Err(bad(&format!("{count_flag} goes with a range A:B, not a list")));
             }
-        })
-        .collect())
+            let v = parse_list(flag, list)?;
+            if v.is_empty() {
+                return Err(bad("no speeds"));
+            }
+            v
+        }
+        [a, b] => {
+            let a: f64 = a.parse().map_err(|_| bad("A is not a number"))?;
+            let b: f64 = b.parse().map_err(|_| bad("B is not a number"))?;
+            let Some(n) = count else {
+                return Err(bad(&format!("a range needs the number of points, {count_flag} N")));
+            };
+            if !(a.is_finite() && b.is_finite()) || b < a {
+                return Err(bad("need A <= B"));
+            }
+            if n > 1_000_000 {
+                return Err(bad(&format!("{count_flag} must be <= 1000000")));
+            }
+            if n < 1 || (n == 1 && b != a) {
+                return Err(bad(&format!("{count_flag} must be >= 2 (or 1 with A = B)")));
+            }
+            (0..n)
+                .map(|i| if n == 1 { a } else { a + (b - a) * i as f64 / (n - 1) as f64 })
+                .collect()
+        }
+        [a, b, n] => {
+            return Err(hydrorotor::Error::invalid(
+                flag,
+                format!(
+                    "`{text}` is ambiguous (start:step:stop or start:stop:count?): write `{flag} {a}:{b} {count_flag} {n}` for {n} points from {a} to {b} Hz"
+                ),
+            ))
+        }
+        _ => return Err(bad("expected A:B or a list")),
+    };
+    if let Some(v) = values.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+        return Err(bad(&format!("{v} Hz: speeds must be finite and >= 0")));
+    }
+    Ok(values)
+}
+
+/// The format an output file's extension selects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutFormat {
+    /// `.csv`
+    Csv,
+    /// `.json`
+    Json,
+    /// `.toml`
+    Toml,
+}
+
+/// The format of `--out`-like flag `flag` from its file's extension, one of `allowed`; an
+/// extension not in the list (or none) is refused, so `--out b.json` never writes CSV.
+pub fn out_format(flag: &str, path: &Path, allowed: &[OutFormat]) -> Result<OutFormat> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let found = match ext.as_deref() {
+        Some("csv") => Some(OutFormat::Csv),
+        Some("json") => Some(OutFormat::Json),
+        Some("toml") => Some(OutFormat::Toml),
+        _ => None,
+    };
+    match found {
+        Some(f) if allowed.contains(&f) => Ok(f),
+        _ => {
+            let names: Vec<&str> = allowed
+                .iter()
+                .map(|f| match f {
+                    OutFormat::Csv => ".csv",
+                    OutFormat::Json => ".json",
+                    OutFormat::Toml => ".toml",
+                })
+                .collect();
+            Err(hydrorotor::Error::invalid(
+                flag,
+                format!(
+                    "{}: the extension decides the format; use {}",
+                    path.display(),
+                    names.join(" or ")
+                ),
+            ))
+        }
+    }
+}
+
+/// Check a table output's extension (`.csv` or `.json`) before any work is done.
+pub fn check_table_out(flag: &str, out: Option<&Path>) -> Result<()> {
+    match out {
+        Some(p) => out_format(flag, p, &[OutFormat::Csv, OutFormat::Json]).map(|_| ()),
+        None => Ok(()),
+    }
+}
+
+/// Write a table: CSV to stdout without a file, else CSV or JSON by the file's extension
+/// (JSON: `{"columns": [...], "data": [[row], ...]}`, pandas' `orient="split"`).
+pub fn write_table(flag: &str, out: Option<&Path>, table: &hydrorotor::io::CsvTable) -> Result<()> {
+    match out {
+        None => write_or_stdout(None, &table.to_csv_string()),
+        Some(p) => match out_format(flag, p, &[OutFormat::Csv, OutFormat::Json])? {
+            OutFormat::Json => write_or_stdout(Some(p), &table.to_json_string()),
+            _ => write_or_stdout(Some(p), &table.to_csv_string()),
+        },
+    }
 }
 
 /// Parse an optional operating speed range `MIN:MAX` or single operating speed `N` (Hz).
@@ -190,4 +287,46 @@ pub fn report_api617(
         print!("{text}");
     }
     Ok(())
+}
+
+/// Keys renamed to the one unit convention (`kxx_n_per_m`, `cxx_n_s_per_m`); the old spelling is
+/// still read.
+const RENAMED_KEYS: [(&str, &str); 10] = [
+    ("k_xx_n_m", "kxx_n_per_m"),
+    ("k_xy_n_m", "kxy_n_per_m"),
+    ("k_yx_n_m", "kyx_n_per_m"),
+    ("k_yy_n_m", "kyy_n_per_m"),
+    ("c_xx_ns_m", "cxx_n_s_per_m"),
+    ("c_xy_ns_m", "cxy_n_s_per_m"),
+    ("c_yx_ns_m", "cyx_n_s_per_m"),
+    ("c_yy_ns_m", "cyy_n_s_per_m"),
+    ("stiffness_n_m", "stiffness_n_per_m"),
+    ("damping_ns_m", "damping_n_s_per_m"),
+];
+
+/// A rotor file (`rotor::load_rotor`), with a one-line note on stderr when it uses the old key
+/// names, so that versioned files keep working while their owners learn the new names.
+pub fn load_rotor(path: &Path) -> Result<hydrorotor::rotor::RotorModel> {
+    let model = hydrorotor::rotor::load_rotor(path)?;
+    if let Ok(text) = std::fs::read_to_string(path) {
+        let used: Vec<String> = RENAMED_KEYS
+            .iter()
+            .filter(|(old, _)| {
+                text.lines().any(|l| {
+                    let l = l.trim_start();
+                    l.strip_prefix(old)
+                        .is_some_and(|rest| rest.trim_start().starts_with('='))
+                })
+            })
+            .map(|(old, new)| format!("{old} → {new}"))
+            .collect();
+        if !used.is_empty() {
+            eprintln!(
+                "note: {}: deprecated key names (still read): {}",
+                path.display(),
+                used.join(", ")
+            );
+        }
+    }
+    Ok(model)
 }

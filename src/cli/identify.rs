@@ -80,6 +80,16 @@ pub struct IdentifyArgs {
 }
 
 pub fn run(a: IdentifyArgs) -> anyhow::Result<()> {
+    use super::common::{out_format, OutFormat};
+    out_format("--out", &a.out, &[OutFormat::Toml])?;
+    for (flag, p, f) in [
+        ("--report", &a.report, OutFormat::Json),
+        ("--frf-out", &a.frf_out, OutFormat::Csv),
+    ] {
+        if let Some(p) = p {
+            out_format(flag, p, &[f])?;
+        }
+    }
     let start = load_actuator(a.params.as_ref())?;
     let free = Param::parse_list(&a.free)?;
     let (data, source) = if let Some(path) = &a.data {

@@ -44,6 +44,17 @@ pub fn run(a: MembraneArgs) -> anyhow::Result<()> {
     if a.check.is_none() && (a.csv.is_some() || a.plot.is_some()) {
         return Err(Error::invalid("--csv/--plot", "need --check TS.csv (they describe a run)").into());
     }
+    {
+        use super::common::{out_format, OutFormat};
+        for (flag, p, f) in [
+            ("--out", &a.out, OutFormat::Toml),
+            ("--csv", &a.csv, OutFormat::Csv),
+        ] {
+            if let Some(p) = p {
+                out_format(flag, p, &[f])?;
+            }
+        }
+    }
     let design = MembraneDesign::load(&a.design)?;
     let report = design_report(&design)?;
     if let Some(out) = &a.out {

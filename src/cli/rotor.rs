@@ -1,13 +1,14 @@
 //! `hydrorotor rotor …`: modal analysis, Campbell diagram, unbalance response and Ritz
 //! reduction of a rotor model file (matrix form or FE form).
 
+use super::common::load_rotor;
 use super::common::{progress, write_or_stdout};
 use clap::{Args, Subcommand};
 use hydrorotor::rotor::campbell::campbell;
 use hydrorotor::rotor::modal::modes_at;
 use hydrorotor::rotor::reduction::{ritz_reduce, ritz_reduce_static_corrected};
+use hydrorotor::rotor::to_matrix_toml;
 use hydrorotor::rotor::unbalance::{self, node_probe, unbalance_response};
-use hydrorotor::rotor::{load_rotor, to_matrix_toml};
 use hydrorotor::{Error, Result};
 use std::path::PathBuf;
 
@@ -44,13 +45,17 @@ pub struct CampbellArgs {
     /// Rotor model file (TOML).
     #[arg(long)]
     model: PathBuf,
-    /// Speeds `A:B:N`: N equally spaced speeds from A to B Hz.
+    /// Speeds, Hz: a range `A:B` with --speed-points N (N equally spaced speeds from A to B),
+    /// or a list `a,b,c`.
     #[arg(allow_hyphen_values = true, long)]
     speeds_hz: String,
+    /// Number of equally spaced speeds of an `A:B` --speeds-hz range.
+    #[arg(allow_negative_numbers = true, long)]
+    speed_points: Option<usize>,
     /// Number of modes to track.
     #[arg(allow_negative_numbers = true, long, default_value_t = 6)]
     modes: usize,
-    /// CSV output (`speed_hz,mode,freq_hz,damping_ratio,log_dec,whirl`); stdout when absent.
+    /// CSV output (`speed_hz,mode,freq_hz,damping_ratio,log_dec,whirl`; `.csv`); stdout when absent.
     #[arg(long)]
     out: Option<PathBuf>,
     /// SVG plot of the Campbell diagram.
@@ -66,11 +71,15 @@ pub struct UnbalanceArgs {
     /// Node number (coordinates `x<N>`, `y<N>`), or `bearing` for the actuator bearing (J_L).
     #[arg(long)]
     node: String,
-    /// Speeds `A:B:N`: N equally spaced speeds from A to B Hz.
+    /// Speeds, Hz: a range `A:B` with --speed-points N (N equally spaced speeds from A to B),
+    /// or a list `a,b,c`.
     #[arg(allow_hyphen_values = true, long)]
     speeds_hz: String,
-    /// CSV output (`speed_hz,x_amp_m,x_phase_deg,y_amp_m,y_phase_deg,major_m,tilt_rad`);
-    /// stdout when absent.
+    /// Number of equally spaced speeds of an `A:B` --speeds-hz range.
+    #[arg(allow_negative_numbers = true, long)]
+    speed_points: Option<usize>,
+    /// Output table (`speed_hz,x_amp_m,x_phase_deg,y_amp_m,y_phase_deg,major_m,major_angle_rad`),
+    /// `.csv` or `.json` by extension; CSV on stdout when absent.
     #[arg(long)]
     out: Option<PathBuf>,
     /// SVG plot of amplitude and phase.
@@ -189,7 +198,10 @@ fn modal(a: ModalArgs) -> Result<()> {
 }
 
 fn campbell_cmd(a: CampbellArgs) -> Result<()> {
-    let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz)?;
+    let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz, a.speed_points, "--speed-points")?;
+    if let Some(p) = &a.out {
+        super::common::out_format("--out", p, &[super::common::OutFormat::Csv])?;
+    }
     let model = load_rotor(&a.model)?;
     let pb = progress(speeds.len() as u64, "campbell");
     let c = campbell(&model, &speeds, a.modes, &pb)?;
@@ -226,7 +238,8 @@ fn campbell_cmd(a: CampbellArgs) -> Result<()> {
 }
 
 fn unbalance_cmd(a: UnbalanceArgs) -> Result<()> {
-    let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz)?;
+    let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz, a.speed_points, "--speed-points")?;
+    super::common::check_table_out("--out", a.out.as_deref())?;
     let range = super::common::operating_range("--operating-hz", a.operating_hz.as_deref())?;
     let model = load_rotor(&a.model)?;
     let (probe, name) = if a.node == "bearing" {
@@ -238,7 +251,7 @@ fn unbalance_cmd(a: UnbalanceArgs) -> Result<()> {
     let r = unbalance_response(&model, &probe, &speeds, &pb)?;
     pb.finish_and_clear();
     let table = unbalance::to_csv_table(&r);
-    write_or_stdout(a.out.as_deref(), &table.to_csv_string())?;
+    super::common::write_table("--out", a.out.as_deref(), &table)?;
     if let Some(range) = range {
         let major: Vec<f64> = r.iter().map(|p| p.major_m()).collect();
         super::common::report_api617(
@@ -261,6 +274,9 @@ fn unbalance_cmd(a: UnbalanceArgs) -> Result<()> {
 }
 
 fn reduce(a: ReduceArgs) -> Result<()> {
+    if let Some(p) = &a.out {
+        super::common::out_format("--out", p, &[super::common::OutFormat::Toml])?;
+    }
     check_speed(a.ref_speed_hz)?;
     let model = load_rotor(&a.model)?;
     let w = hydrorotor::units::Hz(a.ref_speed_hz);

@@ -85,9 +85,9 @@ pub struct SimulateArgs {
     /// Relative tolerance of the integrator (absolute tolerances scale with it).
     #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
     rtol: f64,
-    /// CSV output file.
+    /// Output table, `.csv` or `.json` by extension; CSV on stdout when absent.
     #[arg(long)]
-    out: PathBuf,
+    out: Option<PathBuf>,
     /// SVG plot of input, x_L, ΔP_V and the chamber pressures.
     #[arg(long)]
     plot: Option<PathBuf>,
@@ -98,7 +98,13 @@ pub struct SimulateArgs {
 
 /// The actuator file's `[actuator]` and `[nonlinear]` tables (Fig. 6 and the assumed
 /// defaults, announced on stderr, where absent).
-pub(super) fn load(path: Option<&PathBuf>) -> hydrorotor::Result<(ActuatorParams, NonlinearParams)> {
+///
+/// `nonlinear_model` says whether the values drive the model (the nonlinear valve and chambers)
+/// or only the validity limits of a linear run; the note on stderr says which.
+pub(super) fn load(
+    path: Option<&PathBuf>,
+    nonlinear_model: bool,
+) -> hydrorotor::Result<(ActuatorParams, NonlinearParams)> {
     let file = match path {
         Some(p) => SimFile::load(p)?,
         None => SimFile {
@@ -108,6 +114,14 @@ pub(super) fn load(path: Option<&PathBuf>) -> hydrorotor::Result<(ActuatorParams
     };
     let nl = file.nonlinear.unwrap_or_else(|| {
         let d = NonlinearParams::assumed_defaults();
+        if !nonlinear_model {
+            eprintln!(
+                "note: no [nonlinear] table: the validity monitor's limits assume supply_pressure_diff_pa = {:e}, \
+                 return_pressure_pa = {:e}, nominal_voltage_v = {}, cavitation_pressure_pa = {:e}",
+                d.supply_pressure_diff_pa, d.return_pressure_pa, d.nominal_voltage_v, d.cavitation_pressure_pa
+            );
+            return d;
+        }
         eprintln!(
             "note: no [nonlinear] table: using ASSUMED values, not from the paper: \
              supply_pressure_diff_pa = {:e}, return_pressure_pa = {:e}, nominal_voltage_v = {}, \
@@ -158,7 +172,11 @@ fn positive(field: &str, v: f64) -> hydrorotor::Result<f64> {
 }
 
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
-    let (p, nl) = load(a.params.as_ref())?;
+    let (p, nl) = load(a.params.as_ref(), matches!(a.model, SimModel::Nonlinear))?;
+    super::common::check_table_out("--out", a.out.as_deref())?;
+    if let Some(r) = &a.report {
+        super::common::out_format("--report", r, &[super::common::OutFormat::Json])?;
+    }
     let amplitude = a.amplitude_v.unwrap_or(p.u_v0_v);
     let sample_hz = positive("--sample-hz", a.sample_hz)?;
     let (signal, duration_s) = match &a.input {
@@ -204,7 +222,12 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     let r = simulate_actuator(&p, &nl, a.model, &signal, &t, a.rtol, &pb)?;
     pb.finish_and_clear();
     // Render everything before writing anything, so that a failure leaves no partial output.
-    let csv = r.table.to_csv_string();
+    let csv = match &a.out {
+        Some(p) if super::common::out_format("--out", p, &[super::common::OutFormat::Json]).is_ok() => {
+            r.table.to_json_string()
+        }
+        _ => r.table.to_csv_string(),
+    };
     let svg = match &a.plot {
         Some(_) => Some(plot(&r, &nl, a.model)?),
         None => None,
@@ -213,7 +236,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         Some(_) => Some(serde_json::to_string_pretty(&r.report)?),
         None => None,
     };
-    hydrorotor::io::write_atomic(&a.out, csv.as_bytes())?;
+    super::common::write_or_stdout(a.out.as_deref(), &csv)?;
     if let (Some(path), Some(svg)) = (&a.plot, svg) {
         hydrorotor::io::write_atomic(path, svg.as_bytes())?;
     }

@@ -85,7 +85,8 @@ pub struct ModalArgs {
     /// Controller gain file (`gain = [[6], [6]]`); open loop when absent.
     #[arg(long)]
     gain: Option<PathBuf>,
-    /// CSV output; stdout when absent.
+    /// Output table (`re_per_s,im_rad_s,freq_hz,damping_ratio`), `.csv` or `.json` by
+    /// extension; CSV on stdout when absent.
     #[arg(long)]
     out: Option<PathBuf>,
 }
@@ -97,12 +98,17 @@ pub struct UnbalanceArgs {
     /// Controller gain file; open loop when absent.
     #[arg(long)]
     gain: Option<PathBuf>,
-    /// Speeds `A:B:N` (Hz, N equally spaced points from A to B).
+    /// Speeds, Hz: a range `A:B` with --speed-points N (N equally spaced speeds from A to B),
+    /// or a list `a,b,c`.
     #[arg(allow_hyphen_values = true, long)]
     speeds_hz: String,
-    /// Generalised coordinate index (0-based).
-    #[arg(allow_negative_numbers = true, long, conflicts_with = "node")]
-    coordinate: Option<usize>,
+    /// Number of equally spaced speeds of an `A:B` --speeds-hz range.
+    #[arg(allow_negative_numbers = true, long)]
+    speed_points: Option<usize>,
+    /// Generalised coordinate: its name as the rotor file's `dof_names` give it (`x2`,
+    /// `beta3`) or its 0-based index.
+    #[arg(allow_hyphen_values = true, long, conflicts_with = "node")]
+    coordinate: Option<String>,
     /// Node number (coordinates x<N>, y<N>, alpha<N>, beta<N>); the example's runner is 2.
     #[arg(allow_negative_numbers = true, long)]
     node: Option<usize>,
@@ -110,9 +116,9 @@ pub struct UnbalanceArgs {
     /// `membrane_sf_x, membrane_sf_y`, the smallest membrane safety factor over a revolution.
     #[arg(long)]
     membrane: Option<PathBuf>,
-    /// CSV output.
+    /// Output table, `.csv` or `.json` by extension; CSV on stdout when absent.
     #[arg(long)]
-    out: PathBuf,
+    out: Option<PathBuf>,
     /// Operating speed range `MIN:MAX` (or one speed), Hz: check every resonance peak of the
     /// response (orbit major semi-axis with --node, |amplitude| with --coordinate) against
     /// API 617's required separation margin.
@@ -137,9 +143,13 @@ pub struct DesignArgs {
     /// Starting gain file (needed when the open loop is unstable at the design speed).
     #[arg(long)]
     start: Option<PathBuf>,
-    /// Check stability over `A:B:N` Hz after the design (warns where unstable).
-    #[arg(allow_hyphen_values = true, long, default_value = "1:250:250")]
+    /// Check stability over these speeds after the design (warns where unstable), Hz: a range
+    /// `A:B` (with --check-speed-points) or a list `a,b,c`.
+    #[arg(allow_hyphen_values = true, long, default_value = "1:250")]
     check_speeds_hz: String,
+    /// Number of equally spaced speeds of an `A:B` --check-speeds-hz range.
+    #[arg(allow_negative_numbers = true, long, default_value_t = 250)]
+    check_speed_points: usize,
     /// Gain file to write (TOML).
     #[arg(long)]
     out: PathBuf,
@@ -152,10 +162,15 @@ pub struct StabilityArgs {
     /// Controller gain file; open loop when absent.
     #[arg(long)]
     gain: Option<PathBuf>,
-    /// Speeds `A:B:N`, Hz.
+    /// Speeds, Hz: a range `A:B` with --speed-points N (N equally spaced speeds from A to B),
+    /// or a list `a,b,c`.
     #[arg(allow_hyphen_values = true, long)]
     speeds_hz: String,
-    /// CSV output; stdout when absent.
+    /// Number of equally spaced speeds of an `A:B` --speeds-hz range.
+    #[arg(allow_negative_numbers = true, long)]
+    speed_points: Option<usize>,
+    /// Output table (`speed_hz,max_re_per_s,min_damping_ratio`), `.csv` or `.json` by
+    /// extension; CSV on stdout when absent.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Every eigenvalue per speed (`speed_hz, freq_hz, damping_ratio, re_per_s`, Im λ ≥ 0):
@@ -201,9 +216,14 @@ pub struct RunupArgs {
     /// `[nonlinear]` table of --actuator or the assumed defaults) or `linear` (eq. 13).
     #[arg(long, default_value = "nonlinear", value_parser = ["nonlinear", "linear"])]
     actuator_model: String,
-    /// CSV output.
+    /// Output table (`t_s, speed_hz`, the measured outputs, the node's x/y/alpha/beta,
+    /// `u_vx_v, u_vy_v`), `.csv` or `.json` by extension; CSV on stdout when absent.
     #[arg(long)]
-    out: PathBuf,
+    out: Option<PathBuf>,
+    /// SVG plot against time: speed, bearing displacement x_L, y_L, the node's x, y (with --node)
+    /// and the valve voltages.
+    #[arg(long)]
+    plot: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -283,11 +303,39 @@ pub(super) fn load_model(m: &ModelArgs) -> Result<(ExampleRotor, ActuatorParams)
         "example" => default_rotor_two_mode()?,
         "example-full" => default_rotor_full(),
         path => ExampleRotor {
-            rotor: hydrorotor::rotor::load_rotor(std::path::Path::new(path))?,
+            rotor: super::common::load_rotor(std::path::Path::new(path))?,
             runner: Vec::new(),
         },
     };
     Ok((ex, act))
+}
+
+/// The index of `--coordinate`: a name of the rotor's `dof_names` (`x2`, `beta3`) or a 0-based
+/// index below the number of coordinates.
+fn coordinate_index(rotor: &RotorModel, spec: &str) -> Result<usize> {
+    let f = rotor.n_dof();
+    if let Some(i) = rotor.dof_index(spec.trim()) {
+        return Ok(i);
+    }
+    match spec.trim().parse::<usize>() {
+        Ok(i) if i < f => Ok(i),
+        Ok(i) => Err(Error::invalid(
+            "--coordinate",
+            format!("{i}: index must be below the number of coordinates {f}"),
+        )),
+        Err(_) => {
+            let names: Vec<&str> = rotor.dof_names.iter().map(String::as_str).take(12).collect();
+            Err(Error::invalid(
+                "--coordinate",
+                format!(
+                    "`{spec}` is neither a coordinate of the rotor ({}{}) nor an index 0…{}",
+                    names.join(", "),
+                    if f > names.len() { ", …" } else { "" },
+                    f.saturating_sub(1)
+                ),
+            ))
+        }
+    }
 }
 
 pub(super) fn load_gain(p: Option<&PathBuf>) -> Result<Option<StaticGain>> {
@@ -295,6 +343,7 @@ pub(super) fn load_gain(p: Option<&PathBuf>) -> Result<Option<StaticGain>> {
 }
 
 fn modal(a: ModalArgs) -> anyhow::Result<()> {
+    super::common::check_table_out("--out", a.out.as_deref())?;
     let (ex, act) = load_model(&a.model)?;
     let gain = load_gain(a.gain.as_ref())?;
     let ev = eigenvalues(&ex.rotor, &act, gain.as_ref().map(|g| &g.gain), a.speed_hz)?;
@@ -303,25 +352,22 @@ fn modal(a: ModalArgs) -> anyhow::Result<()> {
         let z = if l.norm() > 0.0 { -l.re / l.norm() } else { 1.0 };
         t.push(vec![l.re, l.im, l.im.abs() / (2.0 * std::f64::consts::PI), z]);
     }
-    write_or_stdout(a.out.as_deref(), &t.to_csv_string())?;
+    super::common::write_table("--out", a.out.as_deref(), &t)?;
     Ok(())
 }
 
 fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
     let (ex, act) = load_model(&a.model)?;
     let gain = load_gain(a.gain.as_ref())?;
-    let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz)?;
+    let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz, a.speed_points, "--speed-points")?;
+    super::common::check_table_out("--out", a.out.as_deref())?;
     let range = super::common::operating_range("--operating-hz", a.operating_hz.as_deref())?;
-    let f = ex.rotor.n_dof();
-    let (extra, node_mode): (Vec<OutputRow>, bool) = match (a.coordinate, a.node) {
-        (Some(i), None) => {
-            if i >= f {
-                return Err(
-                    Error::invalid("--coordinate", format!("{i} ≥ number of coordinates {f}")).into(),
-                );
-            }
-            (vec![], false)
-        }
+    let coordinate = match &a.coordinate {
+        Some(c) => Some(coordinate_index(&ex.rotor, c)?),
+        None => None,
+    };
+    let (extra, node_mode): (Vec<OutputRow>, bool) = match (coordinate, a.node) {
+        (Some(_), None) => (vec![], false),
         (None, Some(n)) => (node_outputs(&ex.rotor, &ex.runner, n)?, true),
         _ => return Err(Error::invalid("unbalance", "give --coordinate I or --node N").into()),
     };
@@ -336,8 +382,17 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
     )?;
     pb.finish_and_clear();
     let mut table = if node_mode {
-        // Same columns as `rotor unbalance --node`.
-        let mut t = CsvTable::new(&hydrorotor::rotor::unbalance::CSV_COLUMNS);
+        // As `rotor unbalance --node`, but the last column is the nutation angle: the major
+        // semi-axis of the (α, β) orbit (`rotor unbalance` gives the orbit's axis angle there).
+        let mut t = CsvTable::new(&[
+            "speed_hz",
+            "x_amp_m",
+            "x_phase_deg",
+            "y_amp_m",
+            "y_phase_deg",
+            "major_m",
+            "nutation_rad",
+        ]);
         for (k, o) in r.outputs.iter().enumerate() {
             let (x, y, al, be) = (o[6], o[7], o[8], o[9]);
             t.push(vec![
@@ -352,7 +407,7 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
         }
         t
     } else {
-        let i = a.coordinate.unwrap_or(0);
+        let i = coordinate.unwrap_or(0);
         let mut t = CsvTable::new(&["speed_hz", "amp", "phase_deg"]);
         for (k, q) in r.coords.iter().enumerate() {
             t.push(vec![speeds[k], q[i].norm(), q[i].arg().to_degrees()]);
@@ -385,21 +440,25 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
             }
         );
     }
-    table.write(&a.out)?;
+    super::common::write_table("--out", a.out.as_deref(), &table)?;
     if let Some(range) = range {
         // Column 5 is major_m in node mode, column 1 the amplitude of one coordinate.
         let (col, curve) = if node_mode {
             (5, format!("the node {} orbit", a.node.unwrap_or(0)))
         } else {
-            (1, format!("coordinate {}", a.coordinate.unwrap_or(0)))
+            (
+                1,
+                format!("coordinate {}", a.coordinate.as_deref().unwrap_or("0")),
+            )
         };
         let amp: Vec<f64> = table.rows.iter().map(|r| r[col]).collect();
-        super::common::report_api617(&speeds, &amp, range, &curve, false)?;
+        super::common::report_api617(&speeds, &amp, range, &curve, a.out.is_none())?;
     }
     Ok(())
 }
 
 fn design(a: DesignArgs) -> anyhow::Result<()> {
+    super::common::out_format("--out", &a.out, &[super::common::OutFormat::Toml])?;
     let (ex, act) = load_model(&a.model)?;
     let mut w = match &a.weights {
         Some(p) => DesignWeights::load(p)?,
@@ -451,7 +510,12 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
         c.disk_margin.value,
         m.mimo_disk_margin.value
     );
-    let speeds = super::common::parse_speeds("--check-speeds-hz", &a.check_speeds_hz)?;
+    let speeds = super::common::parse_speeds(
+        "--check-speeds-hz",
+        &a.check_speeds_hz,
+        a.check_speeds_hz.contains(':').then_some(a.check_speed_points),
+        "--check-speed-points",
+    )?;
     let sweep = stability_sweep(&ex.rotor, &act, Some(&g.gain), &speeds)?;
     let worst =
         sweep.iter().cloned().fold(
@@ -483,7 +547,11 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
 fn stability(a: StabilityArgs) -> anyhow::Result<()> {
     let (ex, act) = load_model(&a.model)?;
     let gain = load_gain(a.gain.as_ref())?;
-    let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz)?;
+    let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz, a.speed_points, "--speed-points")?;
+    super::common::check_table_out("--out", a.out.as_deref())?;
+    if let Some(p) = &a.modes_out {
+        super::common::check_table_out("--modes-out", Some(p))?;
+    }
     hydrorotor::error::require_positive("--plot-fmax-hz", a.plot_fmax_hz)?;
     use hydrorotor::system::response::{eigenvalue_sweep, eigenvalue_table, stability_points};
     let k = gain.as_ref().map(|g| &g.gain);
@@ -492,7 +560,7 @@ fn stability(a: StabilityArgs) -> anyhow::Result<()> {
     let sweep = stability_points(&speeds, &ev);
     if a.modes_out.is_some() || a.plot.is_some() {
         if let Some(p) = &a.modes_out {
-            eigenvalue_table(&speeds, &ev).write(p)?;
+            super::common::write_table("--modes-out", Some(p), &eigenvalue_table(&speeds, &ev))?;
         }
         if let Some(p) = &a.plot {
             let (open, closed) = if k.is_some() {
@@ -524,11 +592,12 @@ fn stability(a: StabilityArgs) -> anyhow::Result<()> {
             sweep.len()
         );
     }
-    write_or_stdout(a.out.as_deref(), &t.to_csv_string())?;
+    super::common::write_table("--out", a.out.as_deref(), &t)?;
     Ok(())
 }
 
 fn runup(a: RunupArgs) -> anyhow::Result<()> {
+    super::common::check_table_out("--out", a.out.as_deref())?;
     let (ex, act) = load_model(&a.model)?;
     let gain = load_gain(a.gain.as_ref())?;
     let extra = match a.node {
@@ -543,7 +612,7 @@ fn runup(a: RunupArgs) -> anyhow::Result<()> {
         voltage_limit_v: a.voltage_limit_v,
         rtol: 1e-6,
         nonlinear: match a.actuator_model.as_str() {
-            "nonlinear" => Some(super::simulate::load(a.model.actuator.as_ref())?.1),
+            "nonlinear" => Some(super::simulate::load(a.model.actuator.as_ref(), true)?.1),
             _ => None,
         },
     };
@@ -573,36 +642,97 @@ fn runup(a: RunupArgs) -> anyhow::Result<()> {
         row.extend(run.voltage[k]);
         t.push(row);
     }
-    t.write(&a.out)?;
+    // Render the plot before writing anything, so that a failure leaves no partial output.
+    let svg = match &a.plot {
+        Some(_) => Some(runup_svg(&t, &a)?),
+        None => None,
+    };
+    super::common::write_table("--out", a.out.as_deref(), &t)?;
+    if let (Some(p), Some(svg)) = (&a.plot, svg) {
+        hydrorotor::io::write_atomic(p, svg.as_bytes())?;
+    }
     eprintln!(
-        "{} samples, {} solver steps; wrote {}",
+        "{} samples, {} solver steps{}",
         run.t_s.len(),
         run.steps,
-        a.out.display()
+        a.out
+            .as_ref()
+            .map(|p| format!("; wrote {}", p.display()))
+            .unwrap_or_default()
     );
     Ok(())
+}
+
+/// The run-up plot, from the result table: speed, x_L/y_L, the node's x/y and the voltages.
+fn runup_svg(t: &CsvTable, a: &RunupArgs) -> Result<String> {
+    use hydrorotor::plot::{Panel, Series};
+    let col = |n: &str| t.column(n);
+    let time = col("t_s").unwrap_or_default();
+    let mut panels = vec![
+        Panel::new("rotor speed", "t (s)", "speed (Hz)").with(Series::line(
+            "speed",
+            time.clone(),
+            col("speed_hz").unwrap_or_default(),
+        )),
+    ];
+    let mut bearing = Panel::new("bearing displacement", "t (s)", "x_L, y_L (m)");
+    for (name, c) in [("x_L", "x_l_m"), ("y_L", "y_l_m")] {
+        if let Some(v) = col(c) {
+            bearing = bearing.with(Series::line(name, time.clone(), v));
+        }
+    }
+    panels.push(bearing);
+    if let Some(n) = a.node {
+        let mut p = Panel::new(format!("node {n}"), "t (s)", "x, y (m)");
+        for axis in ["x", "y"] {
+            if let Some(v) = col(&format!("{axis}{n}_m")) {
+                p = p.with(Series::line(format!("{axis}{n}"), time.clone(), v));
+            }
+        }
+        panels.push(p);
+    }
+    let mut u = Panel::new("valve voltages", "t (s)", "U_V (V)");
+    for (name, c) in [("U_Vx", "u_vx_v"), ("U_Vy", "u_vy_v")] {
+        if let Some(v) = col(c) {
+            u = u.with(Series::line(name, time.clone(), v));
+        }
+    }
+    panels.push(u);
+    hydrorotor::plot::render_svg(
+        &format!(
+            "Run-up {}–{} Hz in {} s, rotor {}, {} actuator, {}",
+            a.from_hz,
+            a.to_hz,
+            a.duration_s,
+            a.model.rotor,
+            a.actuator_model,
+            match &a.gain {
+                Some(g) => format!("gain {}", g.display()),
+                None => "open loop".into(),
+            }
+        ),
+        &panels,
+        2,
+    )
 }
 
 fn export(a: ExportArgs) -> anyhow::Result<()> {
     let g = StaticGain::load(&a.gain)?;
     hydrorotor::error::require_positive("--sample-rate-hz", a.sample_rate_hz)?;
     let d = discrete_controller(&g, a.sample_rate_hz)?;
-    let text = match a.out.extension().and_then(|e| e.to_str()) {
-        Some("json") => d.to_json_string()?,
-        Some("toml") => hydrorotor::io::to_toml_string(&d)?,
-        _ => {
-            return Err(Error::invalid(
-                "--out",
-                format!("{}: use a .json or .toml file name", a.out.display()),
-            )
-            .into())
-        }
+    use super::common::OutFormat;
+    let text = match super::common::out_format("--out", &a.out, &[OutFormat::Json, OutFormat::Toml])? {
+        OutFormat::Toml => hydrorotor::io::to_toml_string(&d)?,
+        _ => d.to_json_string()?,
     };
     hydrorotor::io::write_atomic(&a.out, text.as_bytes())?;
     Ok(())
 }
 
 fn example(a: ExampleArgs) -> anyhow::Result<()> {
+    if let Some(p) = &a.out {
+        super::common::out_format("--out", p, &[super::common::OutFormat::Toml])?;
+    }
     let ex: ExampleRotor = if a.full {
         default_rotor_full()
     } else {

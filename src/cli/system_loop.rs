@@ -27,9 +27,13 @@ pub struct MarginsArgs {
         conflicts_with = "speeds_hz"
     )]
     speed_hz: f64,
-    /// Rotor speeds `A:B:N`, Hz: one CSV row of margins per speed (to --out, else stdout).
+    /// Rotor speeds, Hz, one row of margins per speed (to --out, else stdout): a range `A:B`
+    /// with --speed-points N, or a list `a,b,c`.
     #[arg(allow_hyphen_values = true, long)]
     speeds_hz: Option<String>,
+    /// Number of equally spaced speeds of an `A:B` --speeds-hz range.
+    #[arg(allow_negative_numbers = true, long, requires = "speeds_hz")]
+    speed_points: Option<usize>,
     /// Lowest frequency of the loop-transfer grid, Hz.
     #[arg(allow_negative_numbers = true, long, default_value_t = 0.1)]
     fmin_hz: f64,
@@ -43,7 +47,8 @@ pub struct MarginsArgs {
     /// JSON instead of the table (one speed).
     #[arg(long)]
     json: bool,
-    /// CSV output of a --speeds-hz sweep; stdout when absent.
+    /// Output table of a --speeds-hz sweep, `.csv` or `.json` by extension; CSV on stdout when
+    /// absent.
     #[arg(long)]
     out: Option<PathBuf>,
     /// SVG (one speed): Bode plot of the loop-at-a-time transfers l_x, l_y with the crossovers.
@@ -72,9 +77,13 @@ pub struct SupportArgs {
     /// Where to write the synthesised gain (TOML, for --gain of the other commands).
     #[arg(long)]
     gain_out: Option<PathBuf>,
-    /// Excitation frequencies `A:B:N`, Hz (N equally spaced, A > 0).
-    #[arg(allow_hyphen_values = true, long, default_value = "1:500:500")]
+    /// Excitation frequencies, Hz (> 0): a range `A:B` with --points N equally spaced, or a
+    /// list `a,b,c`.
+    #[arg(allow_hyphen_values = true, long, default_value = "1:500")]
     freqs_hz: String,
+    /// Number of equally spaced frequencies of an `A:B` --freqs-hz range.
+    #[arg(allow_negative_numbers = true, long, default_value_t = 500)]
+    points: usize,
     /// CSV output: freq_hz, kxx…kyy (N/m), cxx…cyy (N·s/m), F = −(k + iωc)·[x_L, y_L];
     /// stdout when absent.
     #[arg(long)]
@@ -107,7 +116,8 @@ pub fn margins(a: MarginsArgs) -> anyhow::Result<()> {
     };
     let opt = |m: Option<AtFrequency>, none: f64| m.map(|m| (m.value, m.freq_hz)).unwrap_or((none, f64::NAN));
     if let Some(spec) = &a.speeds_hz {
-        let speeds = super::common::parse_speeds("--speeds-hz", spec)?;
+        let speeds = super::common::parse_speeds("--speeds-hz", spec, a.speed_points, "--speed-points")?;
+        super::common::check_table_out("--out", a.out.as_deref())?;
         let pb = progress(speeds.len() as u64, "loop margins");
         let mut t = CsvTable::new(&[
             "speed_hz",
@@ -145,7 +155,7 @@ pub fn margins(a: MarginsArgs) -> anyhow::Result<()> {
             t.push(r?);
         }
         pb.finish_and_clear();
-        write_or_stdout(a.out.as_deref(), &t.to_csv_string())?;
+        super::common::write_table("--out", a.out.as_deref(), &t)?;
         return Ok(());
     }
     hydrorotor::error::require_non_negative("--speed-hz", a.speed_hz)?;
@@ -292,9 +302,15 @@ pub fn support(a: SupportArgs) -> anyhow::Result<()> {
         );
         gain = Some(sg);
     }
-    let freqs = super::common::parse_speeds("--freqs-hz", &a.freqs_hz)?;
+    let freqs = super::common::parse_speeds(
+        "--freqs-hz",
+        &a.freqs_hz,
+        a.freqs_hz.contains(':').then_some(a.points),
+        "--points",
+    )?;
+    super::common::check_table_out("--out", a.out.as_deref())?;
     let (lo, hi) = hydrorotor::system::support::FREQ_RANGE_HZ;
-    for f in [freqs[0], freqs[freqs.len() - 1]] {
+    for &f in &freqs {
         hydrorotor::error::require_magnitude("--freqs-hz", f, lo, hi)?;
     }
     for &f in &a.at_hz {
@@ -317,7 +333,7 @@ pub fn support(a: SupportArgs) -> anyhow::Result<()> {
         };
         hydrorotor::plot::write_svg(p, &format!("Actuator as a bearing support, {what}"), &panels, 2)?;
     }
-    write_or_stdout(a.out.as_deref(), &support_table(&coeffs).to_csv_string())?;
+    super::common::write_table("--out", a.out.as_deref(), &support_table(&coeffs))?;
     print_support_reading(&act, k, &a.at_hz, "the --at-hz frequencies")?;
     // Signs a rotordynamicist checks first: where the support pushes along with the motion.
     let z0 = hydrorotor::system::support::dynamic_stiffness(&act, k, num_complex::Complex64::new(0.0, 0.0))?;

@@ -27,7 +27,7 @@ impl CsvTable {
         self.rows.push(row);
     }
 
-    /// Render as CSV text (`{:e}`-free shortest round-trip formatting of `f64`).
+    /// Render as CSV text (shortest round-trip numbers, see [`format_number`]).
     pub fn to_csv_string(&self) -> String {
         let mut out = String::with_capacity(32 * self.rows.len() * self.header.len().max(1));
         out.push_str(&self.header.join(","));
@@ -44,6 +44,37 @@ impl CsvTable {
         out
     }
 
+    /// Render as JSON, `{"columns": [...], "data": [[row], ...]}` (pandas' `orient="split"`),
+    /// one row per line, numbers as in the CSV (non-finite values as `null`).
+    pub fn to_json_string(&self) -> String {
+        let cols: Vec<String> = self
+            .header
+            .iter()
+            .map(|h| serde_json::Value::String(h.clone()).to_string())
+            .collect();
+        let mut out = format!("{{\n  \"columns\": [{}],\n  \"data\": [", cols.join(", "));
+        for (k, row) in self.rows.iter().enumerate() {
+            out.push_str(if k == 0 { "\n    [" } else { ",\n    [" });
+            for (i, v) in row.iter().enumerate() {
+                if i > 0 {
+                    out.push_str(", ");
+                }
+                if v.is_finite() {
+                    out.push_str(&format_number(*v));
+                } else {
+                    out.push_str("null");
+                }
+            }
+            out.push(']');
+        }
+        out.push_str(if self.rows.is_empty() {
+            "]\n}\n"
+        } else {
+            "\n  ]\n}\n"
+        });
+        out
+    }
+
     /// Write atomically to `path`.
     pub fn write(&self, path: &Path) -> Result<()> {
         super::write_atomic(path, self.to_csv_string().as_bytes())
@@ -56,12 +87,20 @@ impl CsvTable {
     }
 }
 
-/// Shortest representation that round-trips (Rust's `Display` for `f64`), `NaN` as `nan`.
+/// Shortest representation that round-trips, in exponent form outside 1e-5 ≤ |v| < 1e16
+/// (`2.148508064396176e-9`, not `0.000000002148508064396176`; the same digits as ryu), whole
+/// numbers without a fraction (`0`, `250`), `NaN` as `nan`, infinities as `inf`/`-inf`.
 pub fn format_number(v: f64) -> String {
     if v.is_nan() {
         "nan".into()
+    } else if v.is_infinite() {
+        if v > 0.0 { "inf" } else { "-inf" }.into()
     } else {
-        format!("{v}")
+        let s = format!("{v:?}");
+        match s.strip_suffix(".0") {
+            Some(whole) => whole.to_string(),
+            None => s,
+        }
     }
 }
 
@@ -153,4 +192,31 @@ pub fn parse_csv_columns(text: &str, origin: &str, wanted: &[&str]) -> Result<Ve
         return Err(parse_err("no data rows".into()));
     }
     Ok(cols)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::format_number;
+
+    #[test]
+    fn numbers_are_shortest_round_trip_with_exponents_for_extremes() {
+        assert_eq!(format_number(0.000000002148508064396176), "2.148508064396176e-9");
+        assert_eq!(format_number(4.23e-12), "4.23e-12");
+        assert_eq!(format_number(0.1), "0.1");
+        assert_eq!(format_number(250.0), "250");
+        assert_eq!(format_number(0.0), "0");
+        assert_eq!(format_number(-1.5e20), "-1.5e20");
+        assert_eq!(format_number(f64::INFINITY), "inf");
+        assert_eq!(format_number(f64::NAN), "nan");
+        // Every value reads back bit for bit.
+        for v in [
+            1.0 / 3.0,
+            2.0f64.sqrt() * 1e-300,
+            6.02214076e23,
+            -7.1e-6,
+            f64::MIN_POSITIVE,
+        ] {
+            assert_eq!(format_number(v).parse::<f64>().unwrap().to_bits(), v.to_bits());
+        }
+    }
 }

@@ -16,8 +16,8 @@
 //!   name = "bearing at node 0"        #   Q(Ω) += T·K_b(Ω)·Tᵀ, P(Ω) += T·C_b(Ω)·Tᵀ
 //!   map = [[1.0, 0.0], [0.0, 1.0], ...]   # T, f × 2
 //!   speeds_hz = [0.0, 50.0]
-//!   stiffness_n_m = [[1e6, 0, 0, 1e6], [2e6, 0, 0, 2e6]]  # [k_xx, k_xy, k_yx, k_yy] per speed
-//!   damping_ns_m = [[0, 0, 0, 0], [100, 0, 0, 100]]
+//!   stiffness_n_per_m = [[1e6, 0, 0, 1e6], [2e6, 0, 0, 2e6]]  # [k_xx, k_xy, k_yx, k_yy] per speed
+//!   damping_n_s_per_m = [[0, 0, 0, 0], [100, 0, 0, 100]]     # (old keys stiffness_n_m, damping_ns_m still read)
 //!   ```
 //! - **FE form** (`[[shaft]]`, `[[material]]`, … at top level), see
 //!   [`crate::rotor::fe::assembly`].
@@ -75,8 +75,10 @@ pub struct MatrixSpeedTerm {
     /// Table speeds, Hz, strictly increasing.
     pub speeds_hz: Vec<f64>,
     /// `[k_xx, k_xy, k_yx, k_yy]` per speed, N/m.
+    #[serde(rename = "stiffness_n_per_m", alias = "stiffness_n_m")]
     pub stiffness_n_m: Vec<[f64; 4]>,
     /// `[c_xx, c_xy, c_yx, c_yy]` per speed, N·s/m.
+    #[serde(rename = "damping_n_s_per_m", alias = "damping_ns_m")]
     pub damping_ns_m: Vec<[f64; 4]>,
 }
 

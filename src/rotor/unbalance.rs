@@ -175,10 +175,11 @@ pub const CSV_COLUMNS: [&str; 7] = [
     "y_amp_m",
     "y_phase_deg",
     "major_m",
-    "tilt_rad",
+    "major_angle_rad",
 ];
 
-/// CSV with columns `speed_hz,x_amp_m,x_phase_deg,y_amp_m,y_phase_deg,major_m,tilt_rad`.
+/// CSV with columns `speed_hz,x_amp_m,x_phase_deg,y_amp_m,y_phase_deg,major_m,major_angle_rad`
+/// (`major_angle_rad`: the angle of the orbit's major axis from x, [`OrbitPoint::tilt_rad`]).
 pub fn to_csv_table(points: &[OrbitPoint]) -> crate::io::CsvTable {
     let mut t = crate::io::CsvTable::new(&CSV_COLUMNS);
     for p in points {

@@ -171,7 +171,7 @@ def rotor_campbell(tmp):
     t_r, c = best_of(lambda: friswell_rotor().run_campbell(speeds, frequencies=12))
     out = os.path.join(tmp, "campbell.csv")
     t_us, _ = best_of(
-        lambda: hydrorotor("rotor", "campbell", "--model", FRISWELL, "--speeds-hz", f"0:100:{n}", "--modes", "6", "--out", out)
+        lambda: hydrorotor("rotor", "campbell", "--model", FRISWELL, "--speeds-hz", "0:100", "--speed-points", str(n), "--modes", "6", "--out", out)
     )
     header, rows = read_csv(out)
     col = {k: i for i, k in enumerate(header)}
@@ -193,7 +193,7 @@ def rotor_unbalance(tmp):
     )
     out = os.path.join(tmp, "unbalance.csv")
     t_us, _ = best_of(
-        lambda: hydrorotor("rotor", "unbalance", "--model", FRISWELL, "--node", "2", "--speeds-hz", f"1:100:{n}", "--out", out)
+        lambda: hydrorotor("rotor", "unbalance", "--model", FRISWELL, "--node", "2", "--speeds-hz", "1:100", "--speed-points", str(n), "--out", out)
     )
     header, rows = read_csv(out)
     col = {k: i for i, k in enumerate(header)}
@@ -229,15 +229,15 @@ def support_as_ross_bearing(tmp):
     import ross as rs
 
     n = 400
-    grid = f"1:100:{n}"
+    grid, npts = "1:100", str(n)
     f_hz = np.linspace(1.0, 100.0, n)
     picked = range(0, n, 10)
     gain = os.path.join(tmp, "friswell-gain.toml")
-    hydrorotor("system", "design", "--rotor", FRISWELL, "--speed-hz", "40", "--check-speeds-hz", grid, "--out", gain)
+    hydrorotor("system", "design", "--rotor", FRISWELL, "--speed-hz", "40", "--check-speeds-hz", grid, "--check-speed-points", npts, "--out", gain)
     steel = rs.Material(name="steel_friswell", rho=7810.0, E=211e9, G_s=81.2e9)
     for label, extra in (("passive", []), ("designed gain", ["--gain", gain])):
         sup = os.path.join(tmp, "support.csv")
-        hydrorotor("system", "support", "--freqs-hz", grid, "--out", sup, *extra)
+        hydrorotor("system", "support", "--freqs-hz", grid, "--points", npts, "--out", sup, *extra)
         header, rows = read_csv(sup)
         c = {k: rows[:, i] for i, k in enumerate(header)}
         assert np.allclose(c["freq_hz"], f_hz, rtol=1e-14)
@@ -261,7 +261,7 @@ def support_as_ross_bearing(tmp):
 
         theirs = np.array([respond(i) for i in picked])
         out = os.path.join(tmp, "sys-unbalance.csv")
-        hydrorotor("system", "unbalance", "--rotor", FRISWELL, "--node", "2", "--speeds-hz", grid, "--out", out, *extra)
+        hydrorotor("system", "unbalance", "--rotor", FRISWELL, "--node", "2", "--speeds-hz", grid, "--speed-points", npts, "--out", out, *extra)
         header, rows = read_csv(out)
         col = {k: i for i, k in enumerate(header)}
         ours = rows[list(picked)][:, [col["x_amp_m"], col["y_amp_m"]]]

@@ -28,12 +28,12 @@
 //! node = 3
 //! mass_kg = 1.5
 //!
-//! [[bearing]]                       # k_xx_n_m, k_yy_n_m required; cross terms, damping 0 if absent
-//! node = 0
-//! k_xx_n_m = 1e6
-//! k_yy_n_m = 1e6
-//! # speeds_hz = [0, 50, 100]        # optional: then every coefficient may be a list of
-//! # k_xx_n_m = [1e6, 1.2e6, 1.5e6]  # that length, interpolated linearly in speed
+//! [[bearing]]                       # kxx_n_per_m, kyy_n_per_m required; cross terms (kxy, kyx),
+//! node = 0                          # damping (cxx_n_s_per_m …) 0 if absent; the old keys
+//! kxx_n_per_m = 1e6                 # k_xx_n_m, c_xx_ns_m … are still read
+//! kyy_n_per_m = 1e6
+//! # speeds_hz = [0, 50, 100]           # optional: then every coefficient may be a list of
+//! # kxx_n_per_m = [1e6, 1.2e6, 1.5e6]  # that length, interpolated linearly in speed
 //!
 //! [[unbalance]]                     # F_x = m e Ω² cos(Ωt + φ), F_y = m e Ω² sin(Ωt + φ)
 //! node = 2
@@ -162,20 +162,28 @@ pub struct BearingSpec {
     /// Speeds of the coefficient tables, Hz, strictly increasing.
     pub speeds_hz: Option<Vec<f64>>,
     /// k_xx, N/m.
+    #[serde(rename = "kxx_n_per_m", alias = "k_xx_n_m")]
     pub k_xx_n_m: Coefficient,
     /// k_xy, N/m (force in x per displacement in y).
+    #[serde(rename = "kxy_n_per_m", alias = "k_xy_n_m")]
     pub k_xy_n_m: Option<Coefficient>,
     /// k_yx, N/m.
+    #[serde(rename = "kyx_n_per_m", alias = "k_yx_n_m")]
     pub k_yx_n_m: Option<Coefficient>,
     /// k_yy, N/m.
+    #[serde(rename = "kyy_n_per_m", alias = "k_yy_n_m")]
     pub k_yy_n_m: Coefficient,
     /// c_xx, N·s/m.
+    #[serde(rename = "cxx_n_s_per_m", alias = "c_xx_ns_m")]
     pub c_xx_ns_m: Option<Coefficient>,
     /// c_xy, N·s/m.
+    #[serde(rename = "cxy_n_s_per_m", alias = "c_xy_ns_m")]
     pub c_xy_ns_m: Option<Coefficient>,
     /// c_yx, N·s/m.
+    #[serde(rename = "cyx_n_s_per_m", alias = "c_yx_ns_m")]
     pub c_yx_ns_m: Option<Coefficient>,
     /// c_yy, N·s/m.
+    #[serde(rename = "cyy_n_s_per_m", alias = "c_yy_ns_m")]
     pub c_yy_ns_m: Option<Coefficient>,
 }
 
@@ -474,14 +482,14 @@ enum BearingTable {
 
 fn bearing_table(item: &str, b: &BearingSpec) -> Result<BearingTable> {
     let names = [
-        "k_xx_n_m",
-        "k_xy_n_m",
-        "k_yx_n_m",
-        "k_yy_n_m",
-        "c_xx_ns_m",
-        "c_xy_ns_m",
-        "c_yx_ns_m",
-        "c_yy_ns_m",
+        "kxx_n_per_m",
+        "kxy_n_per_m",
+        "kyx_n_per_m",
+        "kyy_n_per_m",
+        "cxx_n_s_per_m",
+        "cxy_n_s_per_m",
+        "cyx_n_s_per_m",
+        "cyy_n_s_per_m",
     ];
     let zero = Coefficient::Value(0.0);
     let coefs = [
