@@ -225,7 +225,9 @@ fn cli_writes_samples_summary_and_plot_and_refuses_bad_input() {
             "--seed",
             "9",
             "--speeds-hz",
-            "5:237:30",
+            "5:237",
+            "--speed-points",
+            "30",
             "--margin-speeds-hz",
             "100",
             "--node",
@@ -247,7 +249,7 @@ fn cli_writes_samples_summary_and_plot_and_refuses_bad_input() {
     assert_eq!(
         header,
         "sample,c_l_n_per_m,k_v_m3_per_v_s,max_re_per_s,max_re_speed_hz,stable,min_disk_margin,\
-         peak_major_m,peak_major_speed_hz,peak_major_at_edge,peak_tilt_rad,peak_tilt_speed_hz,peak_tilt_at_edge"
+         peak_major_m,peak_major_speed_hz,peak_major_at_edge,peak_nutation_rad,peak_nutation_speed_hz,peak_nutation_at_edge"
     );
     assert_eq!(text.lines().count(), 17);
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&sum).unwrap()).unwrap();
@@ -265,7 +267,9 @@ fn cli_writes_samples_summary_and_plot_and_refuses_bad_input() {
             "--seed",
             "9",
             "--speeds-hz",
-            "5:237:30",
+            "5:237",
+            "--speed-points",
+            "30",
             "--margin-speeds-hz",
             "100",
             "--node",
@@ -281,9 +285,12 @@ fn cli_writes_samples_summary_and_plot_and_refuses_bad_input() {
         (vec!["--margin-speeds-hz", "100"], "--margin-speeds-hz"),
     ] {
         let mut c = bin();
-        c.args(["system", "uncertainty", "--ranges"])
-            .arg(&r)
-            .args(["--speeds-hz", "5:250:10"]);
+        c.args(["system", "uncertainty", "--ranges"]).arg(&r).args([
+            "--speeds-hz",
+            "5:250",
+            "--speed-points",
+            "10",
+        ]);
         if needle != "--margin-speeds-hz" {
             c.arg("--gain").arg(&g);
         }

@@ -587,7 +587,7 @@ fn system_unbalance<'py>(
     coordinate: Option<usize>,
     gain: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyRes<Bound<'py, PyDict>> {
-    use hydrorotor::system::response::{ellipse_major, unbalance_response};
+    use hydrorotor::system::response::unbalance_response;
     let k = gain_in(gain)?;
     let s = vec_in(&speeds_hz);
     check_speeds(&s)?;
@@ -605,28 +605,11 @@ fn system_unbalance<'py>(
         .detach(|| unbalance_response(model, &act, k.as_ref(), &extra, &s, &NoProgress))
         .map_err(err)?;
     let t = if node.is_some() {
-        let mut t = CsvTable::new(&hydrorotor::rotor::unbalance::CSV_COLUMNS);
-        for (j, o) in r.outputs.iter().enumerate() {
-            let (x, y, al, be) = (o[6], o[7], o[8], o[9]);
-            t.push(vec![
-                s[j],
-                x.norm(),
-                x.arg().to_degrees(),
-                y.norm(),
-                y.arg().to_degrees(),
-                ellipse_major(x, y),
-                ellipse_major(al, be),
-            ]);
-        }
-        t
+        r.node_table()
     } else {
-        let i = coordinate.unwrap_or(0);
-        let mut t = CsvTable::new(&["speed_hz", "amp", "phase_deg"]);
-        for (j, q) in r.coords.iter().enumerate() {
-            t.push(vec![s[j], q[i].norm(), q[i].arg().to_degrees()]);
-        }
-        t
-    };
+        r.coordinate_table(coordinate.unwrap_or(0))
+    }
+    .ok_or_else(|| err("unbalance: the response lacks the requested outputs"))?;
     table_out(py, &t)
 }
 

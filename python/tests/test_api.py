@@ -80,9 +80,9 @@ def test_rotor_campbell_and_unbalance_equal_cli(cli, examples):
     path = examples / "rotor-friswell-5-9-1.toml"
     r = hr.Rotor.from_file(path)
     speeds = np.linspace(0.0, 100.0, 11)
-    _, out, _ = cli("rotor", "campbell", "--model", path, "--speeds-hz", "0:100:11", "--modes", "4")
+    _, out, _ = cli("rotor", "campbell", "--model", path, "--speeds-hz", "0:100", "--speed-points", "11", "--modes", "4")
     assert_tables_equal(r.campbell(speeds, modes=4), read_csv(out))
-    _, out, _ = cli("rotor", "unbalance", "--model", path, "--node", "2", "--speeds-hz", "1:100:25")
+    _, out, _ = cli("rotor", "unbalance", "--model", path, "--node", "2", "--speeds-hz", "1:100", "--speed-points", "25")
     assert_tables_equal(r.unbalance(2, np.linspace(1.0, 100.0, 25)), read_csv(out))
 
 
@@ -114,7 +114,7 @@ def test_system_unbalance_modal_margins_equal_cli(cli, tmp, designed):
     s = hr.System.example()
     out = tmp / "u.csv"
     cli("system", "unbalance", "--rotor", "example", "--gain", designed, "--node", "2",
-        "--speeds-hz", "1:250:40", "--out", out)
+        "--speeds-hz", "1:250", "--speed-points", "40", "--out", out)
     got = s.unbalance(np.linspace(1.0, 250.0, 40), node=2, gain=designed)
     assert_tables_equal(got, read_csv(out))
     _, out2, _ = cli("system", "modal", "--rotor", "example", "--speed-hz", "100", "--gain", designed)

@@ -32,7 +32,7 @@ def test_local_run_equals_cli(cli, setup):
     d, g, r = setup
     out, summ = d / "s.csv", d / "s.json"
     cli("system", "uncertainty", "--rotor", "example", "--gain", g, "--ranges", r,
-        "--samples", "24", "--seed", "3", "--speeds-hz", "5:250:25", "--margin-speeds-hz", "100",
+        "--samples", "24", "--seed", "3", "--speeds-hz", "5:250", "--speed-points", "25", "--margin-speeds-hz", "100",
         "--node", "2", "--out", out, "--summary", summ)
     res = hr.uncertainty(hr.System.example(), np.linspace(5.0, 250.0, 25), gain=g, ranges=r,
                          samples=24, seed=3, margin_speeds_hz=[100.0], node=2)

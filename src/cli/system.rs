@@ -11,7 +11,7 @@ use hydrorotor::system::control::{
 };
 use hydrorotor::system::coupled::{node_outputs, OutputRow};
 use hydrorotor::system::example::{default_rotor_full, default_rotor_two_mode, ExampleRotor};
-use hydrorotor::system::response::{eigenvalues, ellipse_major, stability_sweep, unbalance_response};
+use hydrorotor::system::response::{eigenvalues, stability_sweep, unbalance_response};
 use hydrorotor::system::runup::{run_up, RunUpSpec};
 use hydrorotor::{Error, Result};
 use std::path::PathBuf;
@@ -382,38 +382,11 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
     )?;
     pb.finish_and_clear();
     let mut table = if node_mode {
-        // As `rotor unbalance --node`, but the last column is the nutation angle: the major
-        // semi-axis of the (α, β) orbit (`rotor unbalance` gives the orbit's axis angle there).
-        let mut t = CsvTable::new(&[
-            "speed_hz",
-            "x_amp_m",
-            "x_phase_deg",
-            "y_amp_m",
-            "y_phase_deg",
-            "major_m",
-            "nutation_rad",
-        ]);
-        for (k, o) in r.outputs.iter().enumerate() {
-            let (x, y, al, be) = (o[6], o[7], o[8], o[9]);
-            t.push(vec![
-                speeds[k],
-                x.norm(),
-                x.arg().to_degrees(),
-                y.norm(),
-                y.arg().to_degrees(),
-                ellipse_major(x, y),
-                ellipse_major(al, be),
-            ]);
-        }
-        t
+        r.node_table()
     } else {
-        let i = coordinate.unwrap_or(0);
-        let mut t = CsvTable::new(&["speed_hz", "amp", "phase_deg"]);
-        for (k, q) in r.coords.iter().enumerate() {
-            t.push(vec![speeds[k], q[i].norm(), q[i].arg().to_degrees()]);
-        }
-        t
-    };
+        r.coordinate_table(coordinate.unwrap_or(0))
+    }
+    .ok_or_else(|| Error::invalid("unbalance", "the response lacks the requested outputs"))?;
     if let Some(path) = &a.membrane {
         let design = hydrorotor::actuator::membrane::design::MembraneDesign::load(path)?;
         let derived = design.derive()?;

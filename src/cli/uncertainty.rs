@@ -32,9 +32,13 @@ pub struct UncertaintyArgs {
     /// Seed: sample i draws from its own stream seeded by (seed, i).
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Rotor speeds of the stability and unbalance analyses, `A:B:N` (Hz, N points).
+    /// Rotor speeds of the stability and unbalance analyses, Hz: a range `A:B` with
+    /// --speed-points N (N equally spaced speeds from A to B), or a list `a,b,c`.
     #[arg(allow_hyphen_values = true, long)]
     speeds_hz: String,
+    /// Number of equally spaced speeds of an `A:B` --speeds-hz range.
+    #[arg(allow_negative_numbers = true, long)]
+    speed_points: Option<usize>,
     /// Rotor speeds at which the MIMO disk margin is computed, Hz, comma-separated (needs --gain).
     #[arg(allow_hyphen_values = true, long)]
     margin_speeds_hz: Option<String>,
@@ -54,7 +58,7 @@ pub struct UncertaintyArgs {
 }
 
 pub fn run(a: UncertaintyArgs) -> anyhow::Result<()> {
-    let speeds = parse_speeds("--speeds-hz", &a.speeds_hz)?;
+    let speeds = parse_speeds("--speeds-hz", &a.speeds_hz, a.speed_points, "--speed-points")?;
     let margin_speeds = match &a.margin_speeds_hz {
         Some(t) => {
             if a.gain.is_none() {
@@ -160,10 +164,10 @@ fn plot(
                 .filter(|o| o.stable())
                 .filter_map(|o| o.peak_major.map(|p| p.value))
                 .collect(),
-            "peak_tilt_rad" => out
+            "peak_nutation_rad" => out
                 .iter()
                 .filter(|o| o.stable())
-                .filter_map(|o| o.peak_tilt.map(|p| p.value))
+                .filter_map(|o| o.peak_nutation.map(|p| p.value))
                 .collect(),
             _ => continue,
         };

@@ -49,7 +49,57 @@ impl UnbalanceResponse {
     pub fn output_index(&self, name: &str) -> Option<usize> {
         self.output_names.iter().position(|n| n == name)
     }
+
+    /// The orbit of a node as a table with [`NODE_COLUMNS`], from the four extra outputs
+    /// `x, y, α, β` that [`super::coupled::node_outputs`] appends after the six measured ones:
+    /// amplitudes and phases of x and y, the major semi-axis of the (x, y) orbit and the nutation
+    /// angle (major semi-axis of the (α, β) orbit). `None` when those outputs are absent.
+    pub fn node_table(&self) -> Option<crate::io::CsvTable> {
+        if self.output_names.len() < 10 {
+            return None;
+        }
+        let mut t = crate::io::CsvTable::new(&NODE_COLUMNS);
+        for (k, o) in self.outputs.iter().enumerate() {
+            let (x, y, al, be) = (o[6], o[7], o[8], o[9]);
+            t.push(vec![
+                self.speeds_hz[k],
+                x.norm(),
+                x.arg().to_degrees(),
+                y.norm(),
+                y.arg().to_degrees(),
+                ellipse_major(x, y),
+                ellipse_major(al, be),
+            ]);
+        }
+        Some(t)
+    }
+
+    /// Generalised coordinate `i` as a table `speed_hz, amp, phase_deg`; `None` when `i` is out
+    /// of range.
+    pub fn coordinate_table(&self, i: usize) -> Option<crate::io::CsvTable> {
+        if self.coords.first().is_some_and(|q| i >= q.len()) {
+            return None;
+        }
+        let mut t = crate::io::CsvTable::new(&["speed_hz", "amp", "phase_deg"]);
+        for (k, q) in self.coords.iter().enumerate() {
+            t.push(vec![self.speeds_hz[k], q[i].norm(), q[i].arg().to_degrees()]);
+        }
+        Some(t)
+    }
 }
+
+/// Columns of [`UnbalanceResponse::node_table`] (`system unbalance --node`): as `rotor
+/// unbalance --node`, but the last column is the nutation angle, the major semi-axis of the
+/// (α, β) orbit (`rotor unbalance` gives the orbit's axis angle there).
+pub const NODE_COLUMNS: [&str; 7] = [
+    "speed_hz",
+    "x_amp_m",
+    "x_phase_deg",
+    "y_amp_m",
+    "y_phase_deg",
+    "major_m",
+    "nutation_rad",
+];
 
 /// Major semi-axis of the ellipse `(Re(X e^{iωt}), Re(Y e^{iωt}))`: the largest radius of the
 /// orbit, `|X + iY|/2 + |X − iY|/2` (sum of the forward and backward circular components).

@@ -390,7 +390,7 @@ pub struct SampleOutcome {
     /// whether it lies at an end of the grid; `None` without a node.
     pub peak_major: Option<Peak>,
     /// Peak nutation angle (major semi-axis of the tilt orbit) at the node, rad.
-    pub peak_tilt: Option<Peak>,
+    pub peak_nutation: Option<Peak>,
 }
 
 /// The largest value of a response over the speed grid.
@@ -472,10 +472,10 @@ fn analyse(
     } else {
         let r = unbalance_response(rotor, act, gain, extra, &spec.speeds_hz, &NoProgress)?;
         let major: Vec<f64> = r.outputs.iter().map(|o| ellipse_major(o[6], o[7])).collect();
-        let tilt: Vec<f64> = r.outputs.iter().map(|o| ellipse_major(o[8], o[9])).collect();
+        let nutation: Vec<f64> = r.outputs.iter().map(|o| ellipse_major(o[8], o[9])).collect();
         (
             Some(grid_peak(&spec.speeds_hz, &major)),
-            Some(grid_peak(&spec.speeds_hz, &tilt)),
+            Some(grid_peak(&spec.speeds_hz, &nutation)),
         )
     };
     Ok((worst.0, worst.1, min_dm, pm, pt))
@@ -535,7 +535,7 @@ pub fn run_samples(
                 max_re_speed_hz: at,
                 min_disk_margin: dm,
                 peak_major: pm,
-                peak_tilt: pt,
+                peak_nutation: pt,
             })
         })
         .collect()
@@ -669,7 +669,7 @@ pub fn summarize(dist: &Distribution, outcomes: &[SampleOutcome]) -> Uncertainty
             "peak_major_m",
             (|s: &SampleOutcome| s.peak_major) as fn(&SampleOutcome) -> Option<Peak>,
         ),
-        ("peak_tilt_rad", |s: &SampleOutcome| s.peak_tilt),
+        ("peak_nutation_rad", |s: &SampleOutcome| s.peak_nutation),
     ] {
         let v: Vec<(usize, f64)> = o
             .iter()
@@ -697,7 +697,7 @@ pub fn summarize(dist: &Distribution, outcomes: &[SampleOutcome]) -> Uncertainty
 
 /// The outcomes as a table: `sample`, one column per uncertain parameter (TOML field name),
 /// `max_re_per_s, max_re_speed_hz, stable`, then `min_disk_margin` and the peak columns
-/// (`peak_major_m, peak_major_speed_hz, peak_major_at_edge, peak_tilt_rad, …`) where computed.
+/// (`peak_major_m, peak_major_speed_hz, peak_major_at_edge, peak_nutation_rad, …`) where computed.
 /// Booleans are 0/1.
 pub fn outcome_table(dist: &Distribution, outcomes: &[SampleOutcome]) -> crate::io::CsvTable {
     let mut header: Vec<String> = vec!["sample".into()];
@@ -709,7 +709,7 @@ pub fn outcome_table(dist: &Distribution, outcomes: &[SampleOutcome]) -> crate::
         header.push("min_disk_margin".into());
     }
     if with_peaks {
-        for p in ["peak_major", "peak_tilt"] {
+        for p in ["peak_major", "peak_nutation"] {
             let unit = if p == "peak_major" { "m" } else { "rad" };
             header.push(format!("{p}_{unit}"));
             header.push(format!("{p}_speed_hz"));
@@ -727,7 +727,7 @@ pub fn outcome_table(dist: &Distribution, outcomes: &[SampleOutcome]) -> crate::
             row.push(s.min_disk_margin.unwrap_or(f64::NAN));
         }
         if with_peaks {
-            for p in [s.peak_major, s.peak_tilt] {
+            for p in [s.peak_major, s.peak_nutation] {
                 let p = p.unwrap_or(Peak {
                     value: f64::NAN,
                     speed_hz: f64::NAN,
