@@ -11,14 +11,23 @@
 //! by |Re| + |Im|, LAPACK's CABS1, which avoids `hypot` and changes the bound by ≤ 2); where it exceeds
 //! [`BACKWARD_ERROR_TOL`] the point is recomputed by a dense complex LU of (iωI − A) with faer
 //! and counted in [`FreqResponse::fallbacks`].
+//!
+//! Modal path ([`super::modal_response`]): where enough frequencies are asked for (N·m ≥ n)
+//! and the eigenvectors of A are well conditioned (κ₁(V) ≤
+//! [`super::modal_response::MODAL_MAX_COND`]), one complex eigendecomposition replaces the
+//! Hessenberg solves and each point costs O(n·m·p); a point whose rigorous backward-error bound
+//! exceeds [`super::modal_response::MODAL_BACKWARD_ERROR_TOL`] is recomputed on the
+//! Hessenberg path (then, if need be, densely). Both forms are built lazily, on first use.
 
 use super::balance::balance_in_place;
 use super::hessenberg::hessenberg;
+use super::modal_response::{ModalForm, MODAL_BACKWARD_ERROR_TOL, MODAL_MAX_COND};
 use super::state_space::StateSpace;
 use crate::error::{Error, Result};
 use faer::Mat;
 use num_complex::Complex64;
 use rayon::prelude::*;
+use std::sync::OnceLock;
 
 /// Backward-error threshold above which a frequency point is recomputed by dense LU.
 /// Gaussian elimination with partial pivoting is backward stable with a growth factor that is
@@ -47,6 +56,18 @@ pub enum FreqResponseMethod {
     Dense,
 }
 
+/// Which fast path an evaluator uses ([`FreqResponseEvaluator::with_path`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FreqResponsePath {
+    /// Modal where it pays and the eigenvectors are well conditioned, else Hessenberg.
+    Auto,
+    /// Always the Hessenberg solve (with the dense fallback).
+    Hessenberg,
+    /// The modal path whenever the eigendecomposition exists, whatever κ(V) (each point still
+    /// checked by its backward-error bound, with the Hessenberg and dense fallbacks).
+    Modal,
+}
+
 /// Frequency response of a p×m system at a list of frequencies.
 #[derive(Debug, Clone)]
 pub struct FreqResponse {
@@ -60,7 +81,10 @@ pub struct FreqResponse {
     pub values: Vec<Complex64>,
     /// Number of points that failed the backward-error check and were recomputed densely.
     pub fallbacks: usize,
-    /// Largest backward error of the accepted fast-path solutions.
+    /// Number of points computed on the modal path (the others: Hessenberg or dense).
+    pub modal_points: usize,
+    /// Largest backward error of the accepted fast-path solutions (measured on the Hessenberg
+    /// path, the rigorous bound on the modal path).
     pub max_backward_error: f64,
 }
 
@@ -78,69 +102,131 @@ impl FreqResponse {
     }
 }
 
-/// Precomputed Hessenberg form of a system, reusable for any set of frequencies.
+/// The Hessenberg form of a balanced system, row-major.
+#[derive(Debug, Clone)]
+struct HessForm {
+    /// H (n×n).
+    h: Vec<f64>,
+    /// B̃ = Qᵀ D⁻¹ B (n×m).
+    bt: Vec<f64>,
+    /// C̃ = C D Q (p×n).
+    ct: Vec<f64>,
+}
+
+fn row_major(x: &Mat<f64>) -> Vec<f64> {
+    let mut v = Vec::with_capacity(x.nrows() * x.ncols());
+    for i in 0..x.nrows() {
+        for j in 0..x.ncols() {
+            v.push(x[(i, j)]);
+        }
+    }
+    v
+}
+
+/// A system prepared for frequency responses at any set of frequencies: balanced once; its
+/// Hessenberg and modal forms are computed on first need and reused.
 #[derive(Debug, Clone)]
 pub struct FreqResponseEvaluator {
     n: usize,
     m: usize,
     p: usize,
-    /// H row-major (n×n).
-    h: Vec<f64>,
-    /// B̃ = Qᵀ D⁻¹ B, row-major (n×m).
-    bt: Vec<f64>,
-    /// C̃ = C D Q, row-major (p×n).
-    ct: Vec<f64>,
+    /// Balanced A, B, C (D A D⁻¹, D⁻¹ B, C D).
+    a_bal: Mat<f64>,
+    b_bal: Mat<f64>,
+    c_bal: Mat<f64>,
     d: Vec<f64>,
+    hess: OnceLock<HessForm>,
+    modal: OnceLock<Option<ModalForm>>,
     /// The original system, for the dense fallback.
     sys: StateSpace,
     /// Backward-error threshold for accepting the Hessenberg solution.
     tol: f64,
+    /// Backward-error bound threshold for accepting a modal point.
+    modal_tol: f64,
+    path: FreqResponsePath,
 }
 
 impl FreqResponseEvaluator {
-    /// Balance and reduce `sys` (O(n³), once).
+    /// Balance `sys` (O(n²)); the O(n³) reductions follow on first use.
     pub fn new(sys: &StateSpace) -> Self {
         let (n, m, p) = (sys.n_states(), sys.n_inputs(), sys.n_outputs());
         let mut a = sys.a.clone();
         let scale = balance_in_place(&mut a);
-        let hs = hessenberg(&a);
         let b_bal = Mat::from_fn(n, m, |i, j| sys.b[(i, j)] / scale[i]);
         let c_bal = Mat::from_fn(p, n, |i, j| sys.c[(i, j)] * scale[j]);
-        let bt = hs.q.transpose() * &b_bal;
-        let ct = &c_bal * &hs.q;
-        let row_major = |x: &Mat<f64>| {
-            let mut v = Vec::with_capacity(x.nrows() * x.ncols());
-            for i in 0..x.nrows() {
-                for j in 0..x.ncols() {
-                    v.push(x[(i, j)]);
-                }
-            }
-            v
-        };
         FreqResponseEvaluator {
             n,
             m,
             p,
-            h: row_major(&hs.h),
-            bt: row_major(&bt),
-            ct: row_major(&ct),
+            a_bal: a,
+            b_bal,
+            c_bal,
             d: row_major(&sys.d),
+            hess: OnceLock::new(),
+            modal: OnceLock::new(),
             sys: sys.clone(),
             tol: BACKWARD_ERROR_TOL,
+            modal_tol: MODAL_BACKWARD_ERROR_TOL,
+            path: FreqResponsePath::Auto,
         }
     }
 
     /// Use another backward-error threshold (default [`BACKWARD_ERROR_TOL`]); `0.0` sends every
-    /// point to the dense fallback, `f64::INFINITY` never does.
+    /// point to the dense fallback, `f64::INFINITY` never does. The modal path's threshold
+    /// becomes the smaller of this and its default.
     pub fn with_backward_error_tol(mut self, tol: f64) -> Self {
         self.tol = tol;
+        self.modal_tol = tol.min(MODAL_BACKWARD_ERROR_TOL);
         self
+    }
+
+    /// Choose the fast path (default [`FreqResponsePath::Auto`]).
+    pub fn with_path(mut self, path: FreqResponsePath) -> Self {
+        self.path = path;
+        self
+    }
+
+    fn hess(&self) -> &HessForm {
+        self.hess.get_or_init(|| {
+            let hs = hessenberg(&self.a_bal);
+            HessForm {
+                h: row_major(&hs.h),
+                bt: row_major(&(hs.q.transpose() * &self.b_bal)),
+                ct: row_major(&(&self.c_bal * &hs.q)),
+            }
+        })
+    }
+
+    /// The modal form, if the eigendecomposition exists (computed on first call).
+    pub fn modal_form(&self) -> Option<&ModalForm> {
+        self.modal
+            .get_or_init(|| {
+                let d = Mat::from_fn(self.p, self.m, |i, j| self.d[i * self.m + j]);
+                ModalForm::new(&self.a_bal, &self.b_bal, &self.c_bal, &d)
+            })
+            .as_ref()
+    }
+
+    /// The modal form if this evaluation should use it: N·m ≥ n (the decomposition pays for
+    /// itself against N Hessenberg solves) and κ₁(V) ≤ [`MODAL_MAX_COND`], or forced.
+    fn modal_for(&self, n_points: usize) -> Option<&ModalForm> {
+        match self.path {
+            FreqResponsePath::Hessenberg => None,
+            FreqResponsePath::Modal => self.modal_form(),
+            FreqResponsePath::Auto => {
+                if n_points * self.m.max(1) < self.n {
+                    return None;
+                }
+                self.modal_form().filter(|f| f.kappa <= MODAL_MAX_COND)
+            }
+        }
     }
 
     /// G(s) at one complex frequency by the Hessenberg solve; returns the p×m values
     /// (row-major) and the backward error of the solve. `work` is scratch of any length.
     fn eval_hessenberg(&self, s: Complex64, work: &mut Vec<Complex64>) -> (Vec<Complex64>, f64) {
         let (n, m, p) = (self.n, self.m, self.p);
+        let hf = self.hess();
         let zero = Complex64::new(0.0, 0.0);
         // work = [M (n×n) | X (n×m)] row-major, M = sI − H
         work.clear();
@@ -151,7 +237,7 @@ impl FreqResponseEvaluator {
             let lo = i.saturating_sub(1);
             let mut row = 0.0;
             for j in lo..n {
-                let hij = self.h[i * n + j];
+                let hij = hf.h[i * n + j];
                 let v = if i == j {
                     s - hij
                 } else {
@@ -162,7 +248,7 @@ impl FreqResponseEvaluator {
             }
             norm_m = norm_m.max(row);
             for j in 0..m {
-                x[i * m + j] = Complex64::new(self.bt[i * m + j], 0.0);
+                x[i * m + j] = Complex64::new(hf.bt[i * m + j], 0.0);
             }
         }
         let m_orig: Vec<Complex64> = mm.to_vec();
@@ -210,12 +296,12 @@ impl FreqResponseEvaluator {
         for i in 0..n {
             let lo = i.saturating_sub(1);
             for j in 0..m {
-                let mut r = -Complex64::new(self.bt[i * m + j], 0.0);
+                let mut r = -Complex64::new(hf.bt[i * m + j], 0.0);
                 for l in lo..n {
                     r += m_orig[i * n + l] * x[l * m + j];
                 }
                 res = res.max(cabs1(r));
-                norm_b = norm_b.max(self.bt[i * m + j].abs());
+                norm_b = norm_b.max(hf.bt[i * m + j].abs());
             }
             let rowx: f64 = (0..m).map(|j| cabs1(x[i * m + j])).sum();
             norm_x = norm_x.max(rowx);
@@ -232,7 +318,7 @@ impl FreqResponseEvaluator {
             for j in 0..m {
                 let mut acc = Complex64::new(self.d[i * m + j], 0.0);
                 for l in 0..n {
-                    acc += self.ct[i * n + l] * x[l * m + j];
+                    acc += hf.ct[i * n + l] * x[l * m + j];
                 }
                 g[i * m + j] = acc;
             }
@@ -247,13 +333,26 @@ impl FreqResponseEvaluator {
         }
         let pm = self.p * self.m;
         let chunk = 256;
-        let one_chunk = |fs: &[f64]| -> Result<(Vec<Complex64>, usize, f64)> {
+        let modal = self.modal_for(freqs_hz.len());
+        let one_chunk = |fs: &[f64]| -> Result<(Vec<Complex64>, usize, f64, usize)> {
             let mut work = Vec::new();
+            let mut acc = Vec::new();
+            let mut gm = vec![Complex64::new(0.0, 0.0); pm];
             let mut out = Vec::with_capacity(fs.len() * pm);
             let mut fallbacks = 0;
+            let mut modal_points = 0;
             let mut max_berr: f64 = 0.0;
             for &f in fs {
                 let s = Complex64::new(0.0, 2.0 * std::f64::consts::PI * f);
+                if let Some(mf) = modal {
+                    let bound = mf.eval(s, &mut gm, &mut acc);
+                    if bound <= self.modal_tol {
+                        max_berr = max_berr.max(bound);
+                        modal_points += 1;
+                        out.extend_from_slice(&gm);
+                        continue;
+                    }
+                }
                 let (g, berr) = self.eval_hessenberg(s, &mut work);
                 if berr <= self.tol && g.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
                     max_berr = max_berr.max(berr);
@@ -268,11 +367,11 @@ impl FreqResponseEvaluator {
                     }
                 }
             }
-            Ok((out, fallbacks, max_berr))
+            Ok((out, fallbacks, max_berr, modal_points))
         };
         // One chunk (a single point while refining a crossing, say) runs on this thread: rayon's
         // dispatch would cost more than the solve.
-        let parts: Vec<Result<(Vec<Complex64>, usize, f64)>> = if freqs_hz.len() <= chunk {
+        let parts: Vec<Result<(Vec<Complex64>, usize, f64, usize)>> = if freqs_hz.len() <= chunk {
             vec![one_chunk(freqs_hz)]
         } else {
             freqs_hz.par_chunks(chunk).map(one_chunk).collect()
@@ -280,10 +379,12 @@ impl FreqResponseEvaluator {
         let mut values = Vec::with_capacity(freqs_hz.len() * pm);
         let mut fallbacks = 0;
         let mut max_backward_error: f64 = 0.0;
+        let mut modal_points = 0;
         for part in parts {
-            let (v, fb, be) = part?;
+            let (v, fb, be, mp) = part?;
             values.extend(v);
             fallbacks += fb;
+            modal_points += mp;
             max_backward_error = max_backward_error.max(be);
         }
         Ok(FreqResponse {
@@ -292,6 +393,7 @@ impl FreqResponseEvaluator {
             n_inputs: self.m,
             values,
             fallbacks,
+            modal_points,
             max_backward_error,
         })
     }
@@ -326,7 +428,8 @@ pub fn log_space_hz(fmin_hz: f64, fmax_hz: f64, n: usize) -> Result<Vec<f64>> {
 }
 
 impl StateSpace {
-    /// Frequency response at `freqs_hz` (Hz) by the Hessenberg method with a dense fallback.
+    /// Frequency response at `freqs_hz` (Hz): modal or Hessenberg path, with the checks and the
+    /// dense fallback of [`FreqResponseEvaluator`].
     pub fn freq_response(&self, freqs_hz: &[f64]) -> Result<FreqResponse> {
         FreqResponseEvaluator::new(self).eval_hz(freqs_hz)
     }
@@ -560,6 +663,65 @@ mod tests {
         assert_eq!(dense.fallbacks, freqs.len());
         for (a, b) in fast.values.iter().zip(&dense.values) {
             assert!((a - b).norm() < 1e-11 * b.norm());
+        }
+    }
+
+    #[test]
+    fn modal_and_hessenberg_paths_agree() {
+        // Two algorithms (eigendecomposition vs Hessenberg elimination) on a random 40-state
+        // 2×3 system; 1e-10 relative: each is backward stable to ≤ 1e-10 (modal bound) and the
+        // points are ≥ 1 away from the poles (|A| entries ≤ 0.5, diagonal −2), κ(sI − A) ≲ 10.
+        let sys = random_system(40, 2, 3, 21);
+        let freqs: Vec<f64> = (0..300).map(|k| 0.001 * 1.05f64.powi(k)).collect();
+        let modal = FreqResponseEvaluator::new(&sys)
+            .with_path(FreqResponsePath::Modal)
+            .eval_hz(&freqs)
+            .unwrap();
+        let hess = FreqResponseEvaluator::new(&sys)
+            .with_path(FreqResponsePath::Hessenberg)
+            .eval_hz(&freqs)
+            .unwrap();
+        let auto = sys.freq_response(&freqs).unwrap();
+        assert_eq!(modal.modal_points, freqs.len());
+        assert_eq!(auto.modal_points, freqs.len(), "Auto picks the modal path here");
+        assert_eq!(hess.modal_points, 0);
+        assert!(modal.max_backward_error <= MODAL_BACKWARD_ERROR_TOL);
+        for (a, b) in modal.values.iter().zip(&hess.values) {
+            assert!((a - b).norm() <= 1e-10 * b.norm(), "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn ill_conditioned_eigenvectors_fall_back_to_hessenberg() {
+        // A Jordan-like block (−1 with coupling 1 to −1 − 1e-9): the eigenvectors are parallel
+        // to 1e-9, κ(V) ≈ 1e9 > MODAL_MAX_COND, so Auto takes the Hessenberg path; forcing the
+        // modal path, its backward-error bound rejects the points near the double pole.
+        let a = faer::mat![[-1.0, 1.0, 0.0], [0.0, -1.0 - 1e-9, 1.0], [0.0, 0.0, -3.0]];
+        let sys = StateSpace::new(
+            a,
+            faer::mat![[0.0], [0.0], [1.0]],
+            faer::mat![[1.0, 0.0, 0.0]],
+            faer::mat![[0.0]],
+        )
+        .unwrap();
+        let ev = FreqResponseEvaluator::new(&sys);
+        assert!(ev.modal_form().unwrap().kappa > MODAL_MAX_COND);
+        let freqs: Vec<f64> = (0..100).map(|k| 0.01 * 1.05f64.powi(k)).collect();
+        let auto = ev.eval_hz(&freqs).unwrap();
+        assert_eq!(auto.modal_points, 0);
+        let forced = FreqResponseEvaluator::new(&sys)
+            .with_path(FreqResponsePath::Modal)
+            .eval_hz(&freqs)
+            .unwrap();
+        assert!(forced.modal_points < freqs.len(), "{}", forced.modal_points);
+        // Closed form: G(s) = 1 / ((s + 1)(s + 1 + 1e-9)(s + 3)); 1e-12 relative (Hessenberg path,
+        // κ(sI − A) ≤ ~10 here).
+        for (k, &f) in freqs.iter().enumerate() {
+            let s = Complex64::new(0.0, 2.0 * std::f64::consts::PI * f);
+            let g = 1.0 / ((s + 1.0) * (s + 1.0 + 1e-9) * (s + 3.0));
+            for fr in [&auto, &forced] {
+                assert!((fr.values[k] - g).norm() < 1e-12 * g.norm(), "f = {f}");
+            }
         }
     }
 
