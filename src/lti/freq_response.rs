@@ -102,6 +102,9 @@ impl FreqResponse {
     }
 }
 
+/// One chunk's values, dense fallbacks, largest backward error and modal point count.
+type ChunkOut = (Vec<Complex64>, usize, f64, usize);
+
 /// The Hessenberg form of a balanced system, row-major.
 #[derive(Debug, Clone)]
 struct HessForm {
@@ -334,7 +337,7 @@ impl FreqResponseEvaluator {
         let pm = self.p * self.m;
         let chunk = 256;
         let modal = self.modal_for(freqs_hz.len());
-        let one_chunk = |fs: &[f64]| -> Result<(Vec<Complex64>, usize, f64, usize)> {
+        let one_chunk = |fs: &[f64]| -> Result<ChunkOut> {
             let mut work = Vec::new();
             let mut acc = Vec::new();
             let mut gm = vec![Complex64::new(0.0, 0.0); pm];
@@ -371,7 +374,7 @@ impl FreqResponseEvaluator {
         };
         // One chunk (a single point while refining a crossing, say) runs on this thread: rayon's
         // dispatch would cost more than the solve.
-        let parts: Vec<Result<(Vec<Complex64>, usize, f64, usize)>> = if freqs_hz.len() <= chunk {
+        let parts: Vec<Result<ChunkOut>> = if freqs_hz.len() <= chunk {
             vec![one_chunk(freqs_hz)]
         } else {
             freqs_hz.par_chunks(chunk).map(one_chunk).collect()

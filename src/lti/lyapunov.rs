@@ -132,16 +132,11 @@ pub fn lyapunov_solve(a: &Mat<f64>, q: &Mat<f64>) -> Result<LyapunovSolution> {
         let kappa = norm_1(a) * norm_1(&inv);
         kappa.is_finite() && kappa <= SIGN_MAX_COND
     };
-    let (first, second): (fn(&Mat<f64>, &Mat<f64>) -> Result<LyapunovSolution>, _) = if sign_first {
-        (
-            lyapunov_sign,
-            lyapunov_bartels_stewart as fn(&Mat<f64>, &Mat<f64>) -> _,
-        )
+    type Solver = fn(&Mat<f64>, &Mat<f64>) -> Result<LyapunovSolution>;
+    let (first, second): (Solver, Solver) = if sign_first {
+        (lyapunov_sign, lyapunov_bartels_stewart)
     } else {
-        (
-            lyapunov_bartels_stewart,
-            lyapunov_sign as fn(&Mat<f64>, &Mat<f64>) -> _,
-        )
+        (lyapunov_bartels_stewart, lyapunov_sign)
     };
     match first(a, q) {
         Ok(s) => Ok(s),
@@ -166,7 +161,7 @@ pub(crate) fn bartels_stewart_raw(
     if let Some(l) = s
         .eigenvalues()
         .into_iter()
-        .find(|l| require_stable && !(l.re < 0.0))
+        .find(|l| require_stable && (l.re >= 0.0 || l.re.is_nan()))
     {
         return Err(format!(
             "A is not stable (eigenvalue {:.6e} {:+.6e}i has Re λ ≥ 0); the closed loop has an eigenvalue with Re λ ≥ 0",

@@ -174,7 +174,7 @@ pub fn care(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>) -> Result<Ca
         .eigenvalues()
         .map(|ev| ev.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max))
         .unwrap_or(f64::NAN);
-    if !(closed_loop_max_re < 0.0) {
+    if closed_loop_max_re >= 0.0 || closed_loop_max_re.is_nan() {
         return Err(refusal(
             a,
             b,
@@ -183,7 +183,7 @@ pub fn care(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>) -> Result<Ca
         ));
     }
     let tol = accept_tol(kappa);
-    if !(residual <= tol) {
+    if residual > tol || residual.is_nan() {
         return Err(Error::numerical(
             "CARE",
             format!("relative residual {residual:.2e} > {tol:.1e} after {newton_steps} Newton steps ({method:?} start, κ(U₁₁) = {kappa:.1e}); the closed loop is stable (max Re λ = {closed_loop_max_re:.3e})"),
@@ -287,7 +287,7 @@ fn newton_refine(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, mut x: Mat<f64>) -> (
         };
         let xn = sym(&(&x + &delta));
         let (res_n, rel_n) = residual_parts(a, g, q, &xn);
-        if !(rel_n < rel) {
+        if rel_n >= rel || rel_n.is_nan() {
             break;
         }
         let slow = rel_n > 0.5 * rel;
