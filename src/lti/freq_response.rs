@@ -15,13 +15,16 @@
 //! Modal path ([`super::modal_response`]): where enough frequencies are asked for (N·m ≥ n)
 //! and the eigenvectors of A are well conditioned (κ₁(V) ≤
 //! [`super::modal_response::MODAL_MAX_COND`]), one complex eigendecomposition replaces the
-//! Hessenberg solves and each point costs O(n·m·p); a point whose rigorous backward-error bound
-//! exceeds [`super::modal_response::MODAL_BACKWARD_ERROR_TOL`] is recomputed on the
-//! Hessenberg path (then, if need be, densely). Both forms are built lazily, on first use.
+//! Hessenberg solves and each point costs O(n·m·p); a point whose backward-error bound exceeds
+//! [`super::modal_response::MODAL_BACKWARD_ERROR_TOL`] or whose estimated forward error (the
+//! cancellation in the modal sum) exceeds [`super::modal_response::MODAL_FORWARD_ERROR_TOL`]
+//! is recomputed on the Hessenberg path (then, if need be, densely). Both forms are built lazily, on first use.
 
 use super::balance::balance_in_place;
 use super::hessenberg::hessenberg;
-use super::modal_response::{ModalForm, MODAL_BACKWARD_ERROR_TOL, MODAL_MAX_COND};
+use super::modal_response::{
+    ModalForm, ModalScratch, MODAL_BACKWARD_ERROR_TOL, MODAL_FORWARD_ERROR_TOL, MODAL_MAX_COND,
+};
 use super::state_space::StateSpace;
 use crate::error::{Error, Result};
 use faer::Mat;
@@ -84,7 +87,7 @@ pub struct FreqResponse {
     /// Number of points computed on the modal path (the others: Hessenberg or dense).
     pub modal_points: usize,
     /// Largest backward error of the accepted fast-path solutions (measured on the Hessenberg
-    /// path, the rigorous bound on the modal path).
+    /// path, the right-hand-side backward-error bound on the modal path).
     pub max_backward_error: f64,
 }
 
@@ -144,7 +147,7 @@ pub struct FreqResponseEvaluator {
     sys: StateSpace,
     /// Backward-error threshold for accepting the Hessenberg solution.
     tol: f64,
-    /// Backward-error bound threshold for accepting a modal point.
+    /// Threshold of the estimated relative forward error for accepting a modal point.
     modal_tol: f64,
     path: FreqResponsePath,
 }
@@ -169,17 +172,25 @@ impl FreqResponseEvaluator {
             modal: OnceLock::new(),
             sys: sys.clone(),
             tol: BACKWARD_ERROR_TOL,
-            modal_tol: MODAL_BACKWARD_ERROR_TOL,
+            modal_tol: MODAL_FORWARD_ERROR_TOL,
             path: FreqResponsePath::Auto,
         }
     }
 
     /// Use another backward-error threshold (default [`BACKWARD_ERROR_TOL`]); `0.0` sends every
-    /// point to the dense fallback, `f64::INFINITY` never does. The modal path's threshold
-    /// becomes the smaller of this and its default.
+    /// point to the dense fallback, `f64::INFINITY` never does. `0.0` also turns the modal
+    /// path off (every point is then a dense one); otherwise the modal path keeps its own
+    /// forward-error threshold.
     pub fn with_backward_error_tol(mut self, tol: f64) -> Self {
         self.tol = tol;
-        self.modal_tol = tol.min(MODAL_BACKWARD_ERROR_TOL);
+        self.modal_tol = if tol == 0.0 { -1.0 } else { MODAL_FORWARD_ERROR_TOL };
+        self
+    }
+
+    /// Use another threshold of the estimated relative forward error of modal points (default
+    /// [`MODAL_FORWARD_ERROR_TOL`]).
+    pub fn with_modal_tol(mut self, tol: f64) -> Self {
+        self.modal_tol = tol;
         self
     }
 
@@ -339,7 +350,7 @@ impl FreqResponseEvaluator {
         let modal = self.modal_for(freqs_hz.len());
         let one_chunk = |fs: &[f64]| -> Result<ChunkOut> {
             let mut work = Vec::new();
-            let mut acc = Vec::new();
+            let mut scratch = ModalScratch::default();
             let mut gm = vec![Complex64::new(0.0, 0.0); pm];
             let mut out = Vec::with_capacity(fs.len() * pm);
             let mut fallbacks = 0;
@@ -348,9 +359,9 @@ impl FreqResponseEvaluator {
             for &f in fs {
                 let s = Complex64::new(0.0, 2.0 * std::f64::consts::PI * f);
                 if let Some(mf) = modal {
-                    let bound = mf.eval(s, &mut gm, &mut acc);
-                    if bound <= self.modal_tol {
-                        max_berr = max_berr.max(bound);
+                    let bound = mf.eval(s, &mut gm, &mut scratch);
+                    if bound.forward <= self.modal_tol && bound.backward <= MODAL_BACKWARD_ERROR_TOL {
+                        max_berr = max_berr.max(bound.backward);
                         modal_points += 1;
                         out.extend_from_slice(&gm);
                         continue;
@@ -688,7 +699,6 @@ mod tests {
         assert_eq!(modal.modal_points, freqs.len());
         assert_eq!(auto.modal_points, freqs.len(), "Auto picks the modal path here");
         assert_eq!(hess.modal_points, 0);
-        assert!(modal.max_backward_error <= MODAL_BACKWARD_ERROR_TOL);
         for (a, b) in modal.values.iter().zip(&hess.values) {
             assert!((a - b).norm() <= 1e-10 * b.norm(), "{a} vs {b}");
         }

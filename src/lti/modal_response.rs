@@ -2,17 +2,29 @@
 //! eigendecomposition of the balanced A by faer's `Mat::eigen`), `B̃ = V⁻¹ B`, `C̃ = C V`:
 //! after the O(n³) decomposition, O(n·m·p) per frequency instead of the Hessenberg path's O(n²·m).
 //!
-//! Trust, per frequency, by a rigorous backward-error bound: with the measured eigenvector
-//! residuals `e_i = ‖A v_i − λ_i v_i‖₂` and the measured error of forming B̃,
-//! `β_j = ‖V B̃_j − b_j‖₂`, the modal solution `x = V y`, `y = (sI − Λ)⁻¹ B̃_j` satisfies
-//! `(sI − A) x = b_j + (V B̃_j − b_j) − E y` with `‖E y‖ ≤ Σ_i e_i |y_i|`, so its normwise
-//! backward error is at most `η_j(s) = (β_j + Σ_i e_i |y_i|) / ‖b_j‖₂` — computable in O(n)
-//! per input beside the O(n·m·p) evaluation. A point whose bound exceeds the threshold goes to
-//! the Hessenberg path (which has its own check and the dense fallback).
+//! Trust, per frequency, by two checks; a point that fails either goes to the Hessenberg path
+//! (which has its own check and the dense fallback):
+//!
+//! 1. A rigorous right-hand-side backward-error bound. With the measured eigenvector residuals
+//!    `e_i = ‖A v_i − λ_i v_i‖₂` and the measured error of forming B̃, `β_j = ‖V B̃_j − b_j‖₂`,
+//!    the modal solution `x = V y`, `y = (sI − Λ)⁻¹ B̃_j` satisfies `(sI − A) x = b_j + r_j`
+//!    with `‖r_j‖₂ ≤ β_j + Σ_i e_i |y_i|`; `η_j = (β_j + Σ_i e_i |y_i|) / ‖b_j‖₂` must be
+//!    ≤ [`MODAL_BACKWARD_ERROR_TOL`] (this rejects the points near a nearly defective pole).
+//! 2. An estimate of each entry's relative forward error from the cancellation in the modal
+//!    sum: `√n · ε · Σ_i |c̃_ki y_ij| / |g_kj|` must be ≤ [`MODAL_FORWARD_ERROR_TOL`]. The
+//!    backward bound alone is not enough: where the modal terms cancel (a chain of lags far
+//!    above its poles, G ~ s⁻⁵ from terms ~ s⁻¹) the actuator's x_L/U_V came out 1.4e-10 off
+//!    with a backward bound of 5e-14. Measured (numpy `eig`, against a dense solve), the
+//!    relative error divided by `ε · Σ|c̃ y| / |g|` stayed ≤ 5.4 on the issue-12 random systems
+//!    (n = 40, 100, 400, up to 1.4e3 cancellation) and ≤ 0.8 on chains of 5 and 10 lags (up to
+//!    1e13): the √n factor (20 at n = 400) is a margin over that, not a proof. Rigorous
+//!    alternatives cost what the modal path saves: the first-order error is `w_kᵀ V⁻¹ E y_j`
+//!    (`w_ki = c̃_ki / (s − λ_i)`, E = AV − VΛ), O(n²) per point; bounding it by norms or
+//!    absolute values overestimates by 10³–10⁴ on the random n = 400 system (3e-9 vs 2e-12).
 //!
 //! The path is chosen per system by the eigenvector condition number: `κ₁(V) = ‖V‖₁‖V⁻¹‖₁`
-//! (‖V⁻¹‖₁ by Hager's estimator on the LU factors) above [`MODAL_MAX_COND`] means the bound
-//! would fail nearly everywhere (a Jordan-like block, say), and the Hessenberg path is used.
+//! above [`MODAL_MAX_COND`] means the bound would fail nearly everywhere (a Jordan-like block,
+//! say), and the Hessenberg path is used.
 
 use super::C64;
 use faer::linalg::solvers::Solve;
@@ -21,11 +33,15 @@ use faer::Mat;
 /// Largest eigenvector condition number κ₁(V) for which the modal path is tried.
 pub const MODAL_MAX_COND: f64 = 1e6;
 
-/// Backward-error bound up to which a modal point is accepted. Looser than the Hessenberg
-/// path's 1e4·ε because the bound is a worst case (triangle inequality over all modes), not a
-/// measured residual; at 1e-10 a point with condition number κ(sI − A) carries ≥ 10 − log₁₀ κ
-/// correct digits.
+/// Right-hand-side backward-error bound up to which a modal point is accepted (check 1). Looser
+/// than the Hessenberg path's 1e4·ε because the bound is a worst case (triangle inequality over
+/// all modes), not a measured residual.
 pub const MODAL_BACKWARD_ERROR_TOL: f64 = 1e-10;
+
+/// Estimated relative forward error per entry up to which a modal point is accepted (check 2):
+/// modal and Hessenberg values are to agree to 1e-10 (issue 12); 1e-11 leaves a factor 10 for
+/// the Hessenberg side's own error.
+pub const MODAL_FORWARD_ERROR_TOL: f64 = 1e-11;
 
 /// The modal form of a (balanced) system.
 #[derive(Debug, Clone)]
@@ -47,6 +63,23 @@ pub struct ModalForm {
     bnorm: Vec<f64>,
     /// κ₁(V) estimate.
     pub kappa: f64,
+}
+
+/// What [`ModalForm::eval`] says about one point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModalBounds {
+    /// Right-hand-side backward-error bound, max over inputs of ρ_j / ‖b_j‖₂.
+    pub backward: f64,
+    /// Estimated relative forward error, max over entries of `√n ε Σ_i |c̃_ki y_ij| / |g_kj|`
+    /// (∞ if an entry is 0 while its terms are not).
+    pub forward: f64,
+}
+
+/// Scratch of [`ModalForm::eval`], reused across points.
+#[derive(Debug, Clone, Default)]
+pub struct ModalScratch {
+    rho: Vec<f64>,
+    sum_abs: Vec<f64>,
 }
 
 fn col_norm(m: &Mat<C64>, j: usize) -> f64 {
@@ -119,6 +152,7 @@ impl ModalForm {
             x = Mat::from_fn(n, 1, |i, _| C64::new(if i == jmax { 1.0 } else { 0.0 }, 0.0));
         }
         let kappa = norm_1(&v) * est;
+
         let row_major = |x: &Mat<C64>| {
             let mut out = Vec::with_capacity(x.nrows() * x.ncols());
             for i in 0..x.nrows() {
@@ -150,35 +184,60 @@ impl ModalForm {
         })
     }
 
-    /// G(s) into `out` (p×m row-major); returns the backward-error bound (max over inputs).
-    /// `acc` is scratch of length ≥ m.
-    pub fn eval(&self, s: C64, out: &mut [C64], acc: &mut Vec<f64>) -> f64 {
+    /// G(s) into `out` (p×m row-major) with the point's error bounds.
+    pub fn eval(&self, s: C64, out: &mut [C64], scratch: &mut ModalScratch) -> ModalBounds {
         let (n, m, p) = (self.n, self.m, self.p);
         for (o, &d) in out.iter_mut().zip(&self.d) {
             *o = C64::new(d, 0.0);
         }
-        acc.clear();
-        acc.resize(m, 0.0);
+        let ModalScratch { rho, sum_abs } = scratch;
+        rho.clear();
+        rho.extend_from_slice(&self.beta);
+        sum_abs.clear();
+        sum_abs.resize(p * m, 0.0);
         for i in 0..n {
             let w = (s - self.lambda[i]).inv();
             for j in 0..m {
                 let y = self.bt[i * m + j] * w;
-                acc[j] += self.e[i] * y.norm();
+                rho[j] += self.e[i] * y.norm();
                 for k in 0..p {
-                    out[k * m + j] += self.ct[k * n + i] * y;
+                    let t = self.ct[k * n + i] * y;
+                    out[k * m + j] += t;
+                    sum_abs[k * m + j] += t.norm();
                 }
             }
         }
-        let mut bound: f64 = 0.0;
+        let mut backward: f64 = 0.0;
         for j in 0..m {
             if self.bnorm[j] > 0.0 {
-                bound = bound.max((self.beta[j] + acc[j]) / self.bnorm[j]);
+                backward = backward.max(rho[j] / self.bnorm[j]);
             }
         }
-        if bound.is_finite() && out.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
-            bound
+        let gamma = (n as f64).sqrt() * f64::EPSILON;
+        let mut forward: f64 = 0.0;
+        for (t, g) in sum_abs.iter().zip(out.iter()) {
+            if *t > 0.0 {
+                forward = forward.max(gamma * t / g.norm());
+            }
+        }
+        if out.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
+            ModalBounds {
+                backward: if backward.is_finite() {
+                    backward
+                } else {
+                    f64::INFINITY
+                },
+                forward: if forward.is_finite() {
+                    forward
+                } else {
+                    f64::INFINITY
+                },
+            }
         } else {
-            f64::INFINITY
+            ModalBounds {
+                backward: f64::INFINITY,
+                forward: f64::INFINITY,
+            }
         }
     }
 }
