@@ -25,8 +25,8 @@
 //!   [`ident::fit::FitOptions`], [`system::margins::MarginGrid`] implement `Default`.
 //! - **Matrices.** Public matrices are faer 0.24 `Mat<f64>` / `Mat<c64>`. From a row-major slice:
 //!   `Mat::from_fn(r, c, |i, j| v[i * c + j])`; to one: `(0..r).flat_map(|i| (0..c).map(move |j|
-//!   m[(i, j)]))`. nalgebra (already in the tree through diffsol) converts the same way with
-//!   `DMatrix::from_fn(r, c, |i, j| m[(i, j)])`.
+//!   m[(i, j)]))`. The features `nalgebra` and `ndarray` add [`convert`] (`to_nalgebra`,
+//!   `from_nalgebra`, `to_ndarray`, `from_ndarray`).
 //! - **No global state.** The library never changes faer's global parallelism; sweeps run their
 //!   speeds in parallel on rayon and pass `Par::Seq` to the per-speed factorisations
 //!   ([`lti::dense`]). A program may call `faer::set_global_parallelism` itself.
@@ -104,6 +104,7 @@
 //! | §6.2 (API) | API 617 required separation margins and verdicts | [`standards::api617_report`] |
 
 pub mod actuator;
+pub mod convert;
 pub mod error;
 pub mod ident;
 pub mod io;
