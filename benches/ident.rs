@@ -1,12 +1,14 @@
 //! Identification hot paths: a 2¹⁹-sample record (64 s at 8192 Hz) — ZOH simulation of the
 //! 5-state actuator, Welch H1 of two outputs (16384-sample segments, 63 averages), and one
 //! Levenberg–Marquardt fit of c_L, K_pq, K_v, K* over 1598 frequencies with the ZOH alias sum
-//! and window smoothing.
+//! and window smoothing; and the Fig. 8 fit as `hydrorotor paper` and a user with the default
+//! `--starts 6` run it (2¹⁸ samples at 8192 Hz, seed 8, 8192-sample segments, start 20–30 %
+//! off, screened multi-start: issue 13 asks ≤ 2 s).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hydrorotor::actuator::ActuatorParams;
 use hydrorotor::ident::fit::{fit, FitOptions};
-use hydrorotor::ident::model::InputHold;
+use hydrorotor::ident::model::{InputHold, Param};
 use hydrorotor::ident::spectral::WelchOptions;
 use hydrorotor::ident::synthetic::{noise_excited_record, NoiseTest};
 use hydrorotor::progress::NoProgress;
@@ -40,6 +42,27 @@ fn ident(c: &mut Criterion) {
     g.bench_function("fit_4_params_1598_freqs", |b| {
         b.iter(|| fit(black_box(&frf), &start, &opts, &NoProgress).unwrap())
     });
+    let fig8 = NoiseTest {
+        n_samples: 1 << 18,
+        ..NoiseTest::paper_default(hydrorotor::paper::fig8::SEED)
+    };
+    let (_, frf8) = noise_excited_record(&p, &fig8)
+        .unwrap()
+        .estimate_frf(&WelchOptions::new(8192))
+        .unwrap();
+    let mut start8 = p;
+    for (q, f) in Param::PAPER_FREE.iter().zip([1.3, 0.7, 1.2, 0.8]) {
+        q.set(&mut start8, q.get(&p) * f);
+    }
+    for starts in [3, 6] {
+        let o = FitOptions {
+            starts,
+            ..opts.clone()
+        };
+        g.bench_function(format!("fit_fig8_record_{starts}_starts"), |b| {
+            b.iter(|| fit(black_box(&frf8), &start8, &o, &NoProgress).unwrap())
+        });
+    }
     g.finish();
 }
 

@@ -109,6 +109,7 @@ pub mod error;
 pub mod ident;
 pub mod io;
 pub mod lti;
+pub mod numeric;
 pub mod ode;
 #[cfg(feature = "plot")]
 pub mod paper;
@@ -121,5 +122,6 @@ pub mod sim;
 pub mod standards;
 pub mod system;
 pub mod units;
+pub mod verdict;
 
 pub use error::{Error, Result};

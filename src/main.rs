@@ -1,5 +1,6 @@
 //! `hydrorotor` command-line tool. Argument parsing and file handling only; the physics is in
-//! the library. Errors print on one line to stderr; bad input exits with code 2.
+//! the library. Errors print on one line to stderr; bad input exits with code 2; a result
+//! refused under `--strict` (a failed verdict check) exits with code 3.
 
 mod cli;
 
@@ -22,7 +23,9 @@ fn main() {
             }
             let msg = cli::name_flags(msg, &e).replace('\n', " ");
             eprintln!("error: {msg}");
-            let code = if e.downcast_ref::<hydrorotor::Error>().is_some() {
+            let code = if e.downcast_ref::<cli::common::Refused>().is_some() {
+                3
+            } else if e.downcast_ref::<hydrorotor::Error>().is_some() {
                 2
             } else {
                 1

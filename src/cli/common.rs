@@ -212,6 +212,14 @@ pub fn check_table_out(flag: &str, out: Option<&Path>) -> Result<()> {
     }
 }
 
+/// Check a `--verdict` file's extension (`.json`) before any work is done.
+pub fn check_verdict_out(out: Option<&Path>) -> Result<()> {
+    match out {
+        Some(p) => out_format("--verdict", p, &[OutFormat::Json]).map(|_| ()),
+        None => Ok(()),
+    }
+}
+
 /// Write a table: CSV to stdout without a file, else CSV or JSON by the file's extension
 /// (JSON: `{"columns": [...], "data": [[row], ...]}`, pandas' `orient="split"`).
 pub fn write_table(flag: &str, out: Option<&Path>, table: &hydrorotor::io::CsvTable) -> Result<()> {
@@ -256,19 +264,26 @@ fn parse_operating_range(flag: &str, text: &str) -> Result<(f64, f64)> {
     Ok((lo, hi))
 }
 
-/// API 617 separation-margin check of the resonance peaks of `amp(speeds)` against the
-/// operating range, printed as a table — on stderr when the CSV went to stdout, else stdout.
+/// API 617 check of the unbalance response `amp(speeds)` against the operating range: the
+/// separation margin of each resonance peak (refined on `exact`, the response at one speed) and,
+/// for a displacement in metres (`amplitude_m`), the amplitude limit at the probe. The table goes
+/// to stderr when the CSV went to stdout, else stdout; the verdict to stderr (and `verdict_json`).
+#[allow(clippy::too_many_arguments)]
 pub fn report_api617(
     speeds_hz: &[f64],
     amp: &[f64],
+    exact: hydrorotor::standards::peaks::Exact,
     range: (f64, f64),
     curve: &str,
+    amplitude_m: bool,
     csv_on_stdout: bool,
-) -> Result<()> {
-    let checks = hydrorotor::standards::api617_report(speeds_hz, amp, range.0, range.1)?;
+    verdict_json: Option<&std::path::Path>,
+) -> anyhow::Result<()> {
+    use hydrorotor::standards::peaks::{api617_amplitude_check, api617_report_exact, api617_verdict};
+    let checks = api617_report_exact(speeds_hz, amp, exact, range.0, range.1)?;
     let fails = checks.iter().filter(|c| c.pass == Some(false)).count();
     let text = format!(
-        "API 617 separation margins of {curve}, {} (AF by half-power, SM as a fraction of the nearer operating limit):\n{}{}\n",
+        "API 617 separation margins of {curve}, {} (peaks and half-power points refined on the exact response, SM as a fraction of the nearer operating limit):\n{}{}\n",
         if range.0 == range.1 {
             format!("operating speed {} Hz", range.0)
         } else {
@@ -285,6 +300,56 @@ pub fn report_api617(
         eprint!("{text}");
     } else {
         print!("{text}");
+    }
+    let amp_check = if amplitude_m {
+        Some(api617_amplitude_check(speeds_hz, amp, exact, range.0, range.1)?)
+    } else {
+        None
+    };
+    let verdict = super::spell_hints(api617_verdict(&checks, amp_check.as_ref(), curve));
+    if let Some(p) = verdict_json {
+        hydrorotor::io::write_atomic(p, serde_json::to_string_pretty(&verdict)?.as_bytes())?;
+    }
+    judge(&verdict)
+}
+
+/// `--strict` given (set once by [`super::run`]).
+static STRICT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Set `--strict`.
+pub fn set_strict(on: bool) {
+    STRICT.store(on, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// A result refused under `--strict` because its verdict has a failed check (exit code 3).
+#[derive(Debug)]
+pub struct Refused(pub String);
+
+impl std::fmt::Display for Refused {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Refused {}
+
+/// Print `v` on stderr; under `--strict` a failed check refuses the result (nothing more is
+/// written, exit code 3).
+pub fn judge(v: &hydrorotor::verdict::Verdict) -> anyhow::Result<()> {
+    eprint!("{}", v.to_text());
+    if STRICT.load(std::sync::atomic::Ordering::Relaxed) && !v.passed() {
+        let names: Vec<&str> = v.failures().map(|c| c.name.as_str()).collect();
+        return Err(Refused(format!(
+            "--strict: the {} fails {} ({}); refused, no result written",
+            v.subject,
+            if names.len() == 1 {
+                "a check".to_string()
+            } else {
+                format!("{} checks", names.len())
+            },
+            names.join(", ")
+        ))
+        .into());
     }
     Ok(())
 }

@@ -36,17 +36,20 @@ pub struct IdentifyArgs {
     #[arg(allow_negative_numbers = true, long)]
     fmax_hz: Option<f64>,
     /// Samples per Welch segment (default: the largest power of two giving ≥ 16 averages).
+    /// With --frf: the segment the file was estimated with (with --window and
+    /// --sample-rate-hz, so that the fit models that window's bias).
     #[arg(allow_negative_numbers = true, long)]
     segment: Option<usize>,
-    /// Overlap of Welch segments, samples (default: half a segment).
+    /// Overlap of Welch segments, samples (default: half a segment); --data only.
     #[arg(allow_negative_numbers = true, long)]
     overlap: Option<usize>,
-    /// Welch window: hann, hamming, blackman, boxcar.
-    #[arg(long, default_value = "hann")]
-    window: Window,
-    /// Detrending of each segment: none, constant, linear.
-    #[arg(long, default_value = "constant")]
-    detrend: Detrend,
+    /// Welch window: hann (default), hamming, blackman, boxcar. With --frf: the window the file
+    /// was estimated with (needs --segment and --sample-rate-hz).
+    #[arg(long)]
+    window: Option<Window>,
+    /// Detrending of each segment: none, constant (default), linear; --data only.
+    #[arg(long)]
+    detrend: Option<Detrend>,
     /// The input was a zero-order-hold staircase of the recorded samples (DAC command recorded).
     #[arg(long)]
     zoh_input: bool,
@@ -77,6 +80,10 @@ pub struct IdentifyArgs {
     /// Write the estimated FRF (CSV, readable by --frf).
     #[arg(long)]
     frf_out: Option<PathBuf>,
+    /// SVG plot of the weighted residuals against frequency (unit variance when the model
+    /// explains the data to the noise level).
+    #[arg(long)]
+    residual_plot: Option<PathBuf>,
 }
 
 pub fn run(a: IdentifyArgs) -> anyhow::Result<()> {
@@ -107,8 +114,8 @@ pub fn run(a: IdentifyArgs) -> anyhow::Result<()> {
         let opts = WelchOptions {
             nperseg,
             noverlap: a.overlap,
-            window: a.window,
-            detrend: a.detrend,
+            window: a.window.unwrap_or(Window::Hann),
+            detrend: a.detrend.unwrap_or(Detrend::Constant),
         };
         let (_spec, frf) = rec.estimate_frf(&opts)?;
         (frf, path.display().to_string())
@@ -116,6 +123,7 @@ pub fn run(a: IdentifyArgs) -> anyhow::Result<()> {
         let path = a.frf.as_ref().expect("clap requires --data or --frf");
         let mut frf = FrfData::load_csv(path)?;
         frf.sample_rate_hz = a.sample_rate_hz;
+        frf_estimator(&mut frf, &a)?;
         (frf, path.display().to_string())
     };
     let hold = if a.zoh_input {
@@ -141,8 +149,11 @@ pub fn run(a: IdentifyArgs) -> anyhow::Result<()> {
         seed: 1,
     };
     let pb = progress(opts.starts as u64, "fitting");
-    let res = fit(&data, &start, &opts, &pb)?;
+    let mut res = fit(&data, &start, &opts, &pb)?;
     pb.finish_and_clear();
+    res.verdict = super::spell_hints(res.verdict);
+    print_summary(&res);
+    super::common::judge(&res.verdict)?;
 
     let header =
         format!(
@@ -167,8 +178,65 @@ pub fn run(a: IdentifyArgs) -> anyhow::Result<()> {
         let panels = fit_panels(&data, &res, None);
         hydrorotor::plot::write_svg(pl, &format!("Identification from {source}"), &panels, 2)?;
     }
-    print_summary(&res);
+    if let Some(pl) = &a.residual_plot {
+        let panels = hydrorotor::plot::fit_overlay::residual_panels(&res);
+        hydrorotor::plot::write_svg(
+            pl,
+            &format!("Weighted residuals of the fit to {source}"),
+            &panels,
+            1,
+        )?;
+    }
     Ok(())
+}
+
+/// What is known about how an FRF file was estimated: --window and --segment (with
+/// --sample-rate-hz) make the fit model that window's bias and correlation; the Welch settings
+/// that only act on a time record are refused.
+fn frf_estimator(frf: &mut FrfData, a: &IdentifyArgs) -> anyhow::Result<()> {
+    for (given, flag) in [
+        (a.overlap.is_some(), "--overlap"),
+        (a.detrend.is_some(), "--detrend"),
+    ] {
+        if given {
+            return Err(Error::invalid(
+                flag,
+                "acts on a time record (--data) only; an FRF file is already estimated",
+            )
+            .into());
+        }
+    }
+    match (a.window, a.segment) {
+        (None, None) => Ok(()),
+        (Some(w), Some(n)) => {
+            let fs = a.sample_rate_hz.ok_or_else(|| {
+                Error::invalid(
+                    "--window/--segment",
+                    "with --frf they need --sample-rate-hz (the record's sample rate) to model the window bias",
+                )
+            })?;
+            if n < 2 {
+                return Err(Error::invalid("--segment", format!("{n} samples: need at least 2")).into());
+            }
+            frf.window_sigma_hz = w.spectral_sigma_hz(n, fs);
+            frf.correlated_bins = match w {
+                Window::Boxcar => 0,
+                Window::Hann | Window::Hamming => 2,
+                Window::Blackman => 4,
+            };
+            Ok(())
+        }
+        (Some(_), None) => Err(Error::invalid(
+            "--window",
+            "with --frf it needs --segment (samples per segment the file was estimated with) and --sample-rate-hz",
+        )
+        .into()),
+        (None, Some(_)) => Err(Error::invalid(
+            "--segment",
+            "with --frf it needs --window (the window the file was estimated with) and --sample-rate-hz",
+        )
+        .into()),
+    }
 }
 
 fn print_summary(res: &FitResult) {
@@ -193,5 +261,13 @@ fn print_summary(res: &FitResult) {
     );
     for w in &res.warnings {
         eprintln!("warning: {w}");
+    }
+    let kept = res.starts.iter().filter(|s| s.kept).count();
+    if kept < res.starts.len() {
+        eprintln!(
+            "{} of {} starts abandoned after the screening (cost stayed above 1.5× the best)",
+            res.starts.len() - kept,
+            res.starts.len()
+        );
     }
 }

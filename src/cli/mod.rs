@@ -1,7 +1,7 @@
 //! Command-line interface: one file per command group.
 
 mod actuator;
-mod common;
+pub(crate) mod common;
 mod identify;
 mod membrane;
 mod paper;
@@ -18,6 +18,9 @@ use clap::{Parser, Subcommand};
 #[derive(Debug, Parser)]
 #[command(name = "hydrorotor", version, about, long_about = None)]
 pub struct Cli {
+    /// Refuse a result whose verdict has a failed check (exit code 3) instead of warning.
+    #[arg(long, global = true)]
+    strict: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -60,6 +63,39 @@ const FLAG_OF: [(&str, &str); 12] = [
     ("node", "--node"),
 ];
 
+/// The library's verdict hints name the setting to change by a key ([`hydrorotor::verdict::Hint`]);
+/// this is how to change it on the command line.
+const HINT_FLAG: [(&str, &str); 7] = [
+    ("input_hold=zoh", "add --zoh-input"),
+    ("input_hold=continuous", "drop --zoh-input"),
+    ("band_hz", "--fmin-hz/--fmax-hz"),
+    ("speeds_hz", "widen --speeds-hz"),
+    (
+        "reduced_model",
+        "`hydrorotor rotor reduce --model FILE --modes 6 --static-correction --out reduced.toml`, then `system design --rotor reduced.toml`; check the gain on the full model with `system margins` and `system stability`",
+    ),
+    ("start_gain", "--start gain.toml"),
+    ("rtol", "tighten --rtol"),
+];
+
+/// `v` with each hint's setting spelled as the CLI's flag, appended to the hint's text (for
+/// stderr and the JSON files the CLI writes).
+pub fn spell_hints(mut v: hydrorotor::verdict::Verdict) -> hydrorotor::verdict::Verdict {
+    for h in &mut v.hints {
+        let flag = h
+            .setting
+            .as_deref()
+            .and_then(|k| HINT_FLAG.iter().find(|(n, _)| *n == k))
+            .map(|(_, f)| *f);
+        if let Some(f) = flag {
+            if !h.text.contains(f) {
+                h.text = format!("{} ({f})", h.text);
+            }
+        }
+    }
+    v
+}
+
 /// `msg` (the one-line report of `e`) with library argument names replaced by the CLI's flags.
 pub fn name_flags(mut msg: String, e: &anyhow::Error) -> String {
     let flag = |name: &str| FLAG_OF.iter().find(|(n, _)| *n == name).map(|(_, f)| *f);
@@ -83,6 +119,7 @@ pub fn name_flags(mut msg: String, e: &anyhow::Error) -> String {
 
 /// Run the parsed command.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
+    common::set_strict(cli.strict);
     match cli.command {
         Command::Actuator(cmd) => actuator::run(cmd),
         Command::Membrane(args) => membrane::run(args),

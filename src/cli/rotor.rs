@@ -61,6 +61,10 @@ pub struct CampbellArgs {
     /// SVG plot of the Campbell diagram.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// CSV of the critical speeds refined on the exact eigenvalues, full precision
+    /// (`mode,whirl,speed_hz,speed_rpm,grid_speed_hz,bracket_hz,damping_ratio`).
+    #[arg(long)]
+    critical_out: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -89,6 +93,9 @@ pub struct UnbalanceArgs {
     /// orbit's major semi-axis against API 617's required separation margin.
     #[arg(long, allow_hyphen_values = true)]
     operating_hz: Option<String>,
+    /// JSON file with the API 617 verdict (with --operating-hz).
+    #[arg(long)]
+    verdict: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -115,7 +122,7 @@ pub fn run(cmd: RotorCmd) -> anyhow::Result<()> {
     match cmd {
         RotorCmd::Modal(a) => modal(a),
         RotorCmd::Campbell(a) => campbell_cmd(a),
-        RotorCmd::Unbalance(a) => unbalance_cmd(a),
+        RotorCmd::Unbalance(a) => return unbalance_cmd(a),
         RotorCmd::Reduce(a) => reduce(a),
     }?;
     Ok(())
@@ -199,8 +206,10 @@ fn modal(a: ModalArgs) -> Result<()> {
 
 fn campbell_cmd(a: CampbellArgs) -> Result<()> {
     let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz, a.speed_points, "--speed-points")?;
-    if let Some(p) = &a.out {
-        super::common::out_format("--out", p, &[super::common::OutFormat::Csv])?;
+    for (flag, p) in [("--out", &a.out), ("--critical-out", &a.critical_out)] {
+        if let Some(p) = p {
+            super::common::out_format(flag, p, &[super::common::OutFormat::Csv])?;
+        }
     }
     let model = load_rotor(&a.model)?;
     let pb = progress(speeds.len() as u64, "campbell");
@@ -215,8 +224,30 @@ fn campbell_cmd(a: CampbellArgs) -> Result<()> {
             1,
         )?;
     }
+    if a.out.is_none() && a.critical_out.is_none() {
+        return Ok(());
+    }
+    let crit = hydrorotor::rotor::critical::refined_critical_speeds(&c, &|s| {
+        modes_at(&model, hydrorotor::units::Hz(s))
+    })?;
+    if let Some(p) = &a.critical_out {
+        use hydrorotor::io::csv_table::format_number;
+        let mut t = String::from("mode,whirl,speed_hz,speed_rpm,grid_speed_hz,bracket_hz,damping_ratio\n");
+        for cs in &crit {
+            t.push_str(&format!(
+                "{},{},{},{},{},{},{}\n",
+                cs.mode,
+                cs.whirl.as_str(),
+                format_number(cs.speed_hz),
+                format_number(cs.speed_hz * 60.0),
+                format_number(cs.grid_speed_hz),
+                format_number(cs.bracket_hz),
+                format_number(cs.damping_ratio)
+            ));
+        }
+        hydrorotor::io::write_atomic(p, t.as_bytes())?;
+    }
     if a.out.is_some() {
-        let crit = c.critical_speeds();
         if crit.is_empty() {
             println!(
                 "no critical speed (1× crossing) in {}–{} Hz",
@@ -224,22 +255,26 @@ fn campbell_cmd(a: CampbellArgs) -> Result<()> {
                 speeds[speeds.len() - 1]
             );
         }
+        // Full precision (shortest round trip); refined by Brent on the eigenvalues to 1e-12.
         for cs in crit {
             println!(
-                "critical speed {:.4} Hz ({:.1} rpm): mode {} {}",
+                "critical speed {} Hz ({} rpm): mode {} {} (refined on the exact eigenvalues, bracket {:.1e} Hz; grid estimate {} Hz)",
                 cs.speed_hz,
                 cs.speed_hz * 60.0,
                 cs.mode,
-                cs.whirl.as_str()
+                cs.whirl.as_str(),
+                cs.bracket_hz,
+                cs.grid_speed_hz
             );
         }
     }
     Ok(())
 }
 
-fn unbalance_cmd(a: UnbalanceArgs) -> Result<()> {
+fn unbalance_cmd(a: UnbalanceArgs) -> anyhow::Result<()> {
     let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz, a.speed_points, "--speed-points")?;
     super::common::check_table_out("--out", a.out.as_deref())?;
+    super::common::check_verdict_out(a.verdict.as_deref())?;
     let range = super::common::operating_range("--operating-hz", a.operating_hz.as_deref())?;
     let model = load_rotor(&a.model)?;
     let (probe, name) = if a.node == "bearing" {
@@ -254,12 +289,18 @@ fn unbalance_cmd(a: UnbalanceArgs) -> Result<()> {
     super::common::write_table("--out", a.out.as_deref(), &table)?;
     if let Some(range) = range {
         let major: Vec<f64> = r.iter().map(|p| p.major_m()).collect();
+        let exact = |s: f64| -> Result<f64> {
+            Ok(unbalance_response(&model, &probe, &[s], &hydrorotor::progress::NoProgress)?[0].major_m())
+        };
         super::common::report_api617(
             &speeds,
             &major,
+            &exact,
             range,
             &format!("the {name} orbit"),
+            true,
             a.out.is_none(),
+            a.verdict.as_deref(),
         )?;
     }
     if let Some(p) = &a.plot {

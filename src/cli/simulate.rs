@@ -82,9 +82,13 @@ pub struct SimulateArgs {
     /// Seed of the noise generator.
     #[arg(allow_negative_numbers = true, long, default_value_t = 1)]
     seed: u64,
-    /// Relative tolerance of the integrator (absolute tolerances scale with it).
-    #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true)]
+    /// Relative tolerance of the integrator (absolute tolerances scale with it). The default
+    /// 1e-8 meets 1e-4 of the peak ΔP_V on a 50 Hz sine (measured: 5.1e-5; 1e-6 gave 2.4e-3).
+    #[arg(long, default_value_t = hydrorotor::sim::accuracy::DEFAULT_RTOL, allow_negative_numbers = true)]
     rtol: f64,
+    /// Skip the accuracy estimate (a second run at rtol/100 compared with the result).
+    #[arg(long)]
+    no_error_estimate: bool,
     /// Output table, `.csv` or `.json` by extension; CSV on stdout when absent.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -221,6 +225,22 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     let pb = progress(t.len() as u64, "simulating");
     let r = simulate_actuator(&p, &nl, a.model, &signal, &t, a.rtol, &pb)?;
     pb.finish_and_clear();
+    // Accuracy: the same run at rtol/100 as the reference (the global error of the result).
+    let accuracy = if a.no_error_estimate {
+        None
+    } else {
+        Some(hydrorotor::sim::estimate_accuracy(&r, a.rtol, |tol| {
+            simulate_actuator(
+                &p,
+                &nl,
+                a.model,
+                &signal,
+                &t,
+                tol,
+                &hydrorotor::progress::NoProgress,
+            )
+        })?)
+    };
     // Render everything before writing anything, so that a failure leaves no partial output.
     let csv = match &a.out {
         Some(p) if super::common::out_format("--out", p, &[super::common::OutFormat::Json]).is_ok() => {
@@ -232,10 +252,20 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         Some(_) => Some(plot(&r, &nl, a.model)?),
         None => None,
     };
+    let verdict = accuracy.map(|acc| super::spell_hints(acc.verdict()));
     let report = match &a.report {
-        Some(_) => Some(serde_json::to_string_pretty(&r.report)?),
+        Some(_) => {
+            let mut j = serde_json::to_value(&r.report)?;
+            if let (Some(obj), Some(v)) = (j.as_object_mut(), &verdict) {
+                obj.insert("verdict".to_string(), serde_json::to_value(v)?);
+            }
+            Some(serde_json::to_string_pretty(&j)?)
+        }
         None => None,
     };
+    if let Some(v) = &verdict {
+        super::common::judge(v)?;
+    }
     super::common::write_or_stdout(a.out.as_deref(), &csv)?;
     if let (Some(path), Some(svg)) = (&a.plot, svg) {
         hydrorotor::io::write_atomic(path, svg.as_bytes())?;

@@ -124,6 +124,9 @@ pub struct UnbalanceArgs {
     /// API 617's required separation margin.
     #[arg(long, allow_hyphen_values = true)]
     operating_hz: Option<String>,
+    /// JSON file with the API 617 verdict (with --operating-hz).
+    #[arg(long)]
+    verdict: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -153,6 +156,9 @@ pub struct DesignArgs {
     /// Gain file to write (TOML).
     #[arg(long)]
     out: PathBuf,
+    /// JSON file with the design verdict (checks with their numbers, hints).
+    #[arg(long)]
+    verdict: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -361,6 +367,7 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
     let gain = load_gain(a.gain.as_ref())?;
     let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz, a.speed_points, "--speed-points")?;
     super::common::check_table_out("--out", a.out.as_deref())?;
+    super::common::check_verdict_out(a.verdict.as_deref())?;
     let range = super::common::operating_range("--operating-hz", a.operating_hz.as_deref())?;
     let coordinate = match &a.coordinate {
         Some(c) => Some(coordinate_index(&ex.rotor, c)?),
@@ -425,13 +432,40 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
             )
         };
         let amp: Vec<f64> = table.rows.iter().map(|r| r[col]).collect();
-        super::common::report_api617(&speeds, &amp, range, &curve, a.out.is_none())?;
+        let k = gain.as_ref().map(|g| &g.gain);
+        let ci = coordinate.unwrap_or(0);
+        let exact = |s: f64| -> hydrorotor::Result<f64> {
+            let r = unbalance_response(
+                &ex.rotor,
+                &act,
+                k,
+                &extra,
+                &[s],
+                &hydrorotor::progress::NoProgress,
+            )?;
+            Ok(if node_mode {
+                ellipse_major(r.outputs[0][6], r.outputs[0][7])
+            } else {
+                r.coords[0][ci].norm()
+            })
+        };
+        super::common::report_api617(
+            &speeds,
+            &amp,
+            &exact,
+            range,
+            &curve,
+            node_mode,
+            a.out.is_none(),
+            a.verdict.as_deref(),
+        )?;
     }
     Ok(())
 }
 
 fn design(a: DesignArgs) -> anyhow::Result<()> {
     super::common::out_format("--out", &a.out, &[super::common::OutFormat::Toml])?;
+    super::common::check_verdict_out(a.verdict.as_deref())?;
     let (ex, act) = load_model(&a.model)?;
     let mut w = match &a.weights {
         Some(p) => DesignWeights::load(p)?,
@@ -442,14 +476,12 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
     }
     let start = load_gain(a.start.as_ref())?;
     let g = design_output_feedback(&ex.rotor, &act, a.speed_hz, &w, start.as_ref().map(|g| &g.gain))?;
-    hydrorotor::io::write_atomic(&a.out, g.to_toml_string()?.as_bytes())?;
     eprintln!(
-        "designed at {} Hz: cost {:.4e} (start {:.4e}) in {} iterations; wrote {}",
+        "designed at {} Hz: cost {:.4e} (start {:.4e}) in {} iterations",
         a.speed_hz,
         g.cost.unwrap_or(f64::NAN),
         g.initial_cost.unwrap_or(f64::NAN),
         g.iterations,
-        a.out.display()
     );
     // What the gain does at the bearing, at the lightly damped open-loop modes (ζ < 0.2)
     // below the valve's natural frequency.
@@ -514,6 +546,23 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
             );
         }
     }
+    use hydrorotor::system::verdict::{design_verdict, omega_k_ratios, DesignEvidence};
+    let verdict = super::spell_hints(design_verdict(&DesignEvidence {
+        cost: g.cost,
+        initial_cost: g.initial_cost,
+        iterations: g.iterations,
+        margins: m,
+        omega_k_ratio: omega_k_ratios(&act, &g.gain)?,
+        worst,
+        checked_hz: Some((speeds[0], speeds[speeds.len() - 1])),
+        n_dof: ex.rotor.n_dof(),
+    }));
+    if let Some(p) = &a.verdict {
+        hydrorotor::io::write_atomic(p, serde_json::to_string_pretty(&verdict)?.as_bytes())?;
+    }
+    super::common::judge(&verdict)?;
+    hydrorotor::io::write_atomic(&a.out, g.to_toml_string()?.as_bytes())?;
+    eprintln!("wrote {}", a.out.display());
     Ok(())
 }
 

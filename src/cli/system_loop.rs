@@ -143,7 +143,8 @@ pub fn margins(a: MarginsArgs) -> anyhow::Result<()> {
                 let mut row = vec![sp, m.closed_loop_max_re_per_s];
                 for c in &m.channels {
                     let (g, gf) = opt(c.upper_gain_margin, f64::INFINITY);
-                    let (p, pf) = opt(c.phase_margin_deg, f64::NAN);
+                    // No crossover: the margin is unbounded (`inf`) and has no frequency (`nan`).
+                    let (p, pf) = opt(c.phase_margin_deg, f64::INFINITY);
                     row.extend([g, gf, p, pf, c.disk_margin.value]);
                 }
                 row.extend([m.mimo_disk_margin.value, m.mimo_disk_margin.freq_hz]);

@@ -39,6 +39,9 @@ pub struct FrfData {
     pub correlated_bins: usize,
     /// Sample rate of the underlying record, Hz, when known.
     pub sample_rate_hz: Option<f64>,
+    /// Input autospectrum S_uu at [`FrfData::freqs_hz`] (V²/Hz), when estimated here (for the
+    /// excitation-band check).
+    pub input_psd: Option<Vec<f64>>,
 }
 
 /// Header of [`FrfData::to_csv`].
@@ -80,6 +83,7 @@ impl FrfData {
                 Window::Blackman => 4,
             },
             sample_rate_hz: Some(spec.fs_hz),
+            input_psd: Some(spec.s_uu.clone()),
         }
     }
 
@@ -211,6 +215,7 @@ impl FrfData {
             window_sigma_hz: None,
             correlated_bins: 2,
             sample_rate_hz: None,
+            input_psd: None,
         })
     }
 

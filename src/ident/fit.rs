@@ -122,6 +122,35 @@ pub struct StartOutcome {
     pub iterations: usize,
     /// LM met a stopping test.
     pub converged: bool,
+    /// Run to convergence and compared (false: abandoned after the screening iterations
+    /// because its cost stayed far above the best start's).
+    pub kept: bool,
+}
+
+/// One weighted residual of the best fit (for the residual plot): unit variance when the model
+/// is right and the data are Welch estimates made here.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct WeightedResidual {
+    /// Frequency, Hz.
+    pub freq_hz: f64,
+    /// Output: `x` (x_L) or `p` (ΔP_V).
+    pub output: char,
+    /// Real part (log-magnitude for the log forms).
+    pub re: f64,
+    /// Imaginary part (phase for `log`; 0 for `log-mag`).
+    pub im: f64,
+    /// Relative error |H(θ̂) − Ĥ|/|Ĥ| there.
+    pub rel_error: f64,
+}
+
+/// Refit with the other input hold (zero-order hold ↔ continuous), for the hint naming the
+/// better one.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct HoldComparison {
+    /// The other hold was a zero-order hold.
+    pub other_is_zoh: bool,
+    /// RMS weighted residual of the refit with the other hold.
+    pub other_rms_weighted_residual: f64,
 }
 
 /// Result of [`fit`].
@@ -155,6 +184,14 @@ pub struct FitResult {
     pub options: FitOptions,
     /// Window smoothing applied to the model, Hz (0 = none).
     pub window_sigma_hz: f64,
+    /// Whiteness test of the residuals.
+    pub whiteness: super::verdict::Whiteness,
+    /// The fit refitted with the other input hold, when the sample rate is known.
+    pub hold_comparison: Option<HoldComparison>,
+    /// How far the fit can be trusted: the checks of [`super::verdict`] and hints.
+    pub verdict: crate::verdict::Verdict,
+    /// The weighted residuals of the best start.
+    pub residuals: Vec<WeightedResidual>,
 }
 
 struct Point {
@@ -472,8 +509,17 @@ pub fn fit(
     let theta0: Vec<f64> = opts.free.iter().map(|q| q.get(start).ln()).collect();
     let mut rng = Xoshiro256::seed_from_u64(opts.seed);
     let lm_opts = LmOptions::default();
-    let mut best: Option<super::lm::LmResult> = None;
-    let mut outcomes = Vec::new();
+    // Screening: the given start runs to convergence; each random start gets SCREEN_ITER steps
+    // and is continued to convergence only if its cost is then within KEEP_FACTOR of the best
+    // (otherwise abandoned: it is heading for another, worse minimum or crawling along a
+    // valley, and would not be chosen anyway).
+    const SCREEN_ITER: usize = 25;
+    const KEEP_FACTOR: f64 = 1.5;
+    let screen = LmOptions {
+        max_iter: SCREEN_ITER,
+        ..lm_opts
+    };
+    let mut runs: Vec<(Vec<f64>, super::lm::LmResult)> = Vec::new();
     for s in 0..opts.starts {
         let th: Vec<f64> = if s == 0 {
             theta0.clone()
@@ -483,19 +529,35 @@ pub fn fit(
                 .map(|t| t + 3f64.ln() * rng.uniform_in(-1.0, 1.0))
                 .collect()
         };
-        let res = levenberg_marquardt(&problem, &th, &lm_opts);
+        let res = levenberg_marquardt(&problem, &th, if s == 0 { &lm_opts } else { &screen });
+        if let Ok(r) = res {
+            runs.push((th, r));
+        } // else: this start is outside the valid parameter region
+    }
+    let screened_best = runs.iter().map(|(_, r)| r.cost).fold(f64::INFINITY, f64::min);
+    let mut best: Option<super::lm::LmResult> = None;
+    let mut outcomes = Vec::new();
+    for (th, mut res) in runs {
+        let mut kept = true;
+        if !res.converged {
+            if res.cost <= KEEP_FACTOR * screened_best {
+                let more = levenberg_marquardt(&problem, &res.theta, &lm_opts)?;
+                let it = res.iterations + more.iterations;
+                res = more;
+                res.iterations = it;
+            } else {
+                kept = false;
+            }
+        }
         progress.inc(1);
-        let res = match res {
-            Ok(r) => r,
-            Err(_) => continue, // this start is outside the valid parameter region
-        };
         outcomes.push(StartOutcome {
             start: th.iter().map(|t| t.exp()).collect(),
             cost: res.cost,
             iterations: res.iterations,
             converged: res.converged,
+            kept,
         });
-        if best.as_ref().map(|b| res.cost < b.cost).unwrap_or(true) {
+        if kept && best.as_ref().map(|b| res.cost < b.cost).unwrap_or(true) {
             best = Some(res);
         }
     }
@@ -550,7 +612,7 @@ pub fn fit(
     let mut warnings = identifiability_warnings(&best.jacobian, &estimates, &correlation, &opts.free, band);
     let agree = outcomes
         .iter()
-        .filter(|o| (o.cost - best.cost).abs() <= 1e-6 * best.cost.max(1e-300))
+        .filter(|o| o.kept && (o.cost - best.cost).abs() <= 1e-6 * best.cost.max(1e-300))
         .count();
     if opts.starts > 1 && agree < 2 {
         warnings.push(format!(
@@ -566,15 +628,56 @@ pub fn fit(
     }
     let n_res = best.residuals.len();
     let residual_norm = (2.0 * best.cost).sqrt();
-    let (h_fit, rel) = relative_errors(&problem, &fitted);
-    let _ = h_fit;
-    Ok(FitResult {
+    let (rel_each, rel) = relative_errors(&problem, &fitted);
+    let white = super::verdict::whiteness(&best.residuals, &rows, 2 * k, data.correlated_bins + 1);
+    let mut residuals = Vec::with_capacity(n_res / k);
+    let mut i = 0;
+    for pt in &problem.points {
+        for &(o, _, _) in &pt.meas {
+            residuals.push(WeightedResidual {
+                freq_hz: pt.freq_hz,
+                output: if o == 0 { 'x' } else { 'p' },
+                re: best.residuals[i],
+                im: if k == 2 { best.residuals[i + 1] } else { 0.0 },
+                rel_error: rel_each[residuals.len()],
+            });
+            i += k;
+        }
+    }
+    let rms_weighted_residual = residual_norm / (n_res as f64).sqrt();
+    // The same fit with the other input hold, from the estimate (one start): names the better.
+    let hold_comparison = match (data.sample_rate_hz, opts.hold) {
+        (Some(fs), hold) => {
+            let other = match hold {
+                InputHold::Continuous => InputHold::ZeroOrderHold { sample_rate_hz: fs },
+                InputHold::ZeroOrderHold { .. } => InputHold::Continuous,
+            };
+            let o2 = FitOptions {
+                hold: other,
+                ..opts.clone()
+            };
+            let p2 = Problem {
+                base: fitted,
+                opts: &o2,
+                sigma_hz,
+                points: build_points(data, &o2, band),
+            };
+            levenberg_marquardt(&p2, &best.theta, &lm_opts)
+                .ok()
+                .map(|r| HoldComparison {
+                    other_is_zoh: matches!(other, InputHold::ZeroOrderHold { .. }),
+                    other_rms_weighted_residual: (2.0 * r.cost / r.residuals.len().max(1) as f64).sqrt(),
+                })
+        }
+        _ => None,
+    };
+    let mut result = FitResult {
         fitted,
         estimates,
         correlation,
         cost: best.cost,
         residual_norm,
-        rms_weighted_residual: residual_norm / (n_res as f64).sqrt(),
+        rms_weighted_residual,
         rms_relative_error: rel,
         band_hz: band,
         n_frequencies: problem.points.len(),
@@ -583,12 +686,46 @@ pub fn fit(
         warnings,
         options: opts.clone(),
         window_sigma_hz: sigma_hz,
-    })
+        whiteness: white,
+        hold_comparison,
+        verdict: crate::verdict::Verdict::default(),
+        residuals,
+    };
+    result.verdict = super::verdict::fit_verdict(data, &result, &white);
+    if let Some(h) = hold_comparison {
+        let (this, other) = (rms_weighted_residual, h.other_rms_weighted_residual);
+        if !result.verdict.passed() && other < 0.5 * this {
+            result.verdict.hint(crate::verdict::Hint::about(
+                if h.other_is_zoh {
+                    "input_hold=zoh"
+                } else {
+                    "input_hold=continuous"
+                },
+                format!(
+                    "the data fit {:.1}× better with {} (rms weighted residual {other:.3} vs {this:.3}): {}",
+                    this / other,
+                    if h.other_is_zoh {
+                        "a zero-order-hold input"
+                    } else {
+                        "a continuous input"
+                    },
+                    if h.other_is_zoh {
+                        "the input looks like a DAC staircase of the recorded samples"
+                    } else {
+                        "the recorded U_V looks like the continuous input"
+                    }
+                ),
+            ));
+        }
+    }
+    Ok(result)
 }
 
-fn relative_errors(problem: &Problem, p: &ActuatorParams) -> (usize, f64) {
+/// Relative errors |H(θ) − Ĥ|/|Ĥ| of every measurement (points, then outputs) and their rms.
+fn relative_errors(problem: &Problem, p: &ActuatorParams) -> (Vec<f64>, f64) {
     let mut s = 0.0;
     let mut n = 0usize;
+    let mut each = Vec::new();
     for pt in &problem.points {
         let (h, _) = measured_model(
             p,
@@ -599,11 +736,13 @@ fn relative_errors(problem: &Problem, p: &ActuatorParams) -> (usize, f64) {
             &[],
         );
         for &(o, meas, _) in &pt.meas {
-            s += ((h[o] - meas) / meas).norm_sqr();
+            let e = ((h[o] - meas) / meas).norm_sqr();
+            each.push(e.sqrt());
+            s += e;
             n += 1;
         }
     }
-    (n, (s / n.max(1) as f64).sqrt())
+    (each, (s / n.max(1) as f64).sqrt())
 }
 
 fn identifiability_warnings(

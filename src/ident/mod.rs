@@ -11,6 +11,7 @@
 //! - [`data`]: reading time records and FRF files; the measured FRF type.
 //! - [`synthetic`]: noise-excited records simulated with the exact zero-order-hold
 //!   discretisation of the linear actuator (eq. 13) plus sensor noise.
+//! - [`verdict`]: how far a fit can be trusted (noise level, whiteness, coherence, excitation).
 //! - [`rng`]: seeded xoshiro256** and Gaussian deviates (re-export of [`crate::rng`]).
 
 pub mod data;
@@ -21,3 +22,4 @@ pub mod model;
 pub use crate::rng;
 pub mod spectral;
 pub mod synthetic;
+pub mod verdict;

@@ -14,22 +14,44 @@ use crate::error::Result;
 use crate::io::CsvTable;
 use crate::plot::{Panel, Series};
 use crate::progress::NoProgress;
+use crate::standards::peaks::{largest_peak, refined_peaks, Exact, Peak};
 use crate::system::control::{design_lqr, design_output_feedback, DesignWeights};
 use crate::system::example::{default_rotor_full, default_rotor_two_mode, ExampleRotor};
-use crate::system::response::{ellipse_major, peak, stability_sweep, unbalance_response};
+use crate::system::response::{ellipse_major, stability_sweep, unbalance_response};
 use faer::Mat;
 use std::path::Path;
 
-/// Peaks of one curve: (speed Hz, value) below and above `split_hz`.
-fn two_peaks(speeds: &[f64], v: &[f64], split_hz: f64) -> [(f64, f64); 2] {
-    let pick = |keep: &dyn Fn(f64) -> bool| {
+/// Largest values of one curve below and above `split_hz`, refined on the exact response
+/// `exact` when interior, [`Peak::BeyondRange`] when at an end of the part of the sweep.
+fn two_peaks(speeds: &[f64], v: &[f64], split_hz: f64, exact: Exact) -> Result<[Peak; 2]> {
+    let pick = |keep: &dyn Fn(f64) -> bool| -> Result<Peak> {
         let idx: Vec<usize> = (0..speeds.len()).filter(|&k| keep(speeds[k])).collect();
+        let s: Vec<f64> = idx.iter().map(|&k| speeds[k]).collect();
         let vals: Vec<f64> = idx.iter().map(|&k| v[k]).collect();
-        peak(&vals)
-            .map(|(i, val)| (speeds[idx[i]], val))
-            .unwrap_or((f64::NAN, f64::NAN))
+        Ok(largest_peak(&s, &vals, exact)?.unwrap_or(Peak::BeyondRange {
+            speed_hz: f64::NAN,
+            value: f64::NAN,
+        }))
     };
-    [pick(&|s| s < split_hz), pick(&|s| s >= split_hz)]
+    Ok([pick(&|s| s < split_hz)?, pick(&|s| s >= split_hz)?])
+}
+
+/// The exact curve of [`curves`] at one speed: `which` 0 = A (runner orbit), 1 = φ (tilt).
+fn exact_curve<'a>(
+    ex: &'a ExampleRotor,
+    p: &'a ActuatorParams,
+    gain: Option<&'a Mat<f64>>,
+    which: usize,
+) -> impl Fn(f64) -> Result<f64> + Sync + 'a {
+    move |s: f64| {
+        let r = unbalance_response(&ex.rotor, p, gain, &ex.runner, &[s], &NoProgress)?;
+        let o = &r.outputs[0];
+        Ok(if which == 0 {
+            ellipse_major(o[6], o[7])
+        } else {
+            ellipse_major(o[8], o[9])
+        })
+    }
 }
 
 struct Curves {
@@ -95,19 +117,19 @@ fn min_membrane_sf(
 /// API 684 amplification factor (half-power) and separation margin from the design speed for
 /// every resonance peak of the given curves, with API 617's required margin and verdict, as a
 /// Markdown table.
-fn api684_table(speeds: &[f64], curves: &[(&str, &Vec<f64>)], op_hz: f64) -> String {
+fn api684_table(speeds: &[f64], curves: &[(&str, &Vec<f64>, Exact)], op_hz: f64) -> Result<String> {
     let mut s = format!(
-        "\nAPI 684 amplification factor (half-power method), separation margin from the operating speed \
+        "\nAPI 684 amplification factor (half-power method; peak and half-power speeds refined on the exact response), separation margin from the operating speed \
          {op_hz} Hz and API 617's required margin (none for AF < 2.5; else min(16 %, 17 %·(1 − 1/(AF − 1.5))) \
          below, min(26 %, 10 % + 17 %·(1 − 1/(AF − 1.5))) above):\n\n\
          | curve | critical speed | AF | SM | SM required | API 617 |\n|---|---|---|---|---|---|\n"
     );
-    for (name, v) in curves {
-        for p in crate::standards::critical_peaks(speeds, v) {
+    for (name, v, exact) in curves {
+        for p in refined_peaks(speeds, v, *exact)? {
             let c = crate::standards::api617_check(&p, op_hz, op_hz);
             let af = c
                 .amplification_factor
-                .map(|a| format!("{a:.2}"))
+                .map(|a| format!("{a:.4}"))
                 .unwrap_or_else(|| "–".into());
             let req = match (c.amplification_factor, c.required_margin) {
                 (None, _) => "–".to_string(),
@@ -121,13 +143,13 @@ fn api684_table(speeds: &[f64], curves: &[(&str, &Vec<f64>)], op_hz: f64) -> Str
                 None => "AF unknown",
             };
             s.push_str(&format!(
-                "| {name} | {:.1} Hz | {af} | {:.0} % | {req} | {verdict} |\n",
+                "| {name} | {:.4} Hz | {af} | {:.0} % | {req} | {verdict} |\n",
                 p.speed_hz,
                 100.0 * p.separation_margin(op_hz)
             ));
         }
     }
-    s
+    Ok(s)
 }
 
 /// What the gain does at the bearing (`system::support`): support stiffness and damping,
@@ -303,14 +325,19 @@ pub fn fig10(p: &ActuatorParams, out_dir: &Path) -> Result<Section> {
     )?;
 
     let split = 120.0;
-    let [ao1, _] = two_peaks(&speeds, &c.a_open, split);
-    let [ac1, _] = two_peaks(&speeds, &c.a_closed, split);
-    let [_, po2] = two_peaks(&speeds, &c.phi_open, split);
-    let [_, pc2] = two_peaks(&speeds, &c.phi_closed, split);
-    let [fo1, _] = two_peaks(&speeds, &cf.a_open, split);
-    let [fc1, _] = two_peaks(&speeds, &cf.a_closed, split);
-    let [_, fpo2] = two_peaks(&speeds, &cf.phi_open, split);
-    let [_, fpc2] = two_peaks(&speeds, &cf.phi_closed, split);
+    let k = Some(&g.gain);
+    let (ea_o, ea_c) = (exact_curve(&ex, p, None, 0), exact_curve(&ex, p, k, 0));
+    let (ep_o, ep_c) = (exact_curve(&ex, p, None, 1), exact_curve(&ex, p, k, 1));
+    let (fa_o, fa_c) = (exact_curve(&full, p, None, 0), exact_curve(&full, p, k, 0));
+    let (fp_o, fp_c) = (exact_curve(&full, p, None, 1), exact_curve(&full, p, k, 1));
+    let [ao1, _] = two_peaks(&speeds, &c.a_open, split, &ea_o)?;
+    let [ac1, _] = two_peaks(&speeds, &c.a_closed, split, &ea_c)?;
+    let [_, po2] = two_peaks(&speeds, &c.phi_open, split, &ep_o)?;
+    let [_, pc2] = two_peaks(&speeds, &c.phi_closed, split, &ep_c)?;
+    let [fo1, _] = two_peaks(&speeds, &cf.a_open, split, &fa_o)?;
+    let [fc1, _] = two_peaks(&speeds, &cf.a_closed, split, &fa_c)?;
+    let [_, fpo2] = two_peaks(&speeds, &cf.phi_open, split, &fp_o)?;
+    let [_, fpc2] = two_peaks(&speeds, &cf.phi_closed, split, &fp_c)?;
     let sweep = stability_sweep(&ex.rotor, p, Some(&g.gain), &speeds)?;
     let margin = sweep
         .iter()
@@ -327,15 +354,23 @@ pub fn fig10(p: &ActuatorParams, out_dir: &Path) -> Result<Section> {
         .fold(f64::NEG_INFINITY, f64::max);
     let (_, j_lqr) = design_lqr(&ex.rotor, p, design_hz, &weights)?;
     let k = &g.gain;
-    let row = |name: &str, o: (f64, f64), cl: (f64, f64), unit: &str| {
-        format!(
-            "| {name} | {:.3e} {unit} at {:.1} Hz | {:.3e} {unit} at {:.1} Hz | {:.1} % |\n",
-            o.1,
-            o.0,
-            cl.1,
-            cl.0,
-            100.0 * (1.0 - cl.1 / o.1)
-        )
+    // A largest value at an end of the (part) sweep is not a resonance: labelled "beyond the
+    // range", and a reduction against it is only a bound.
+    let cell = |pk: &Peak, unit: &str| match pk {
+        Peak::Resonance { speed_hz, value, .. } => format!("{value:.4e} {unit} at {speed_hz:.4} Hz"),
+        Peak::BeyondRange { speed_hz, value } => {
+            format!("≥ {value:.4e} {unit} — largest at {speed_hz:.1} Hz, the end of the range: the peak lies beyond the range")
+        }
+    };
+    let row = |name: &str, o: Peak, cl: Peak, unit: &str| {
+        let r = 100.0 * (1.0 - cl.value() / o.value());
+        let red = match (o.beyond_range(), cl.beyond_range()) {
+            (false, false) => format!("{r:.1} %"),
+            (false, true) => format!("≤ {r:.1} % (the closed-loop peak is beyond the range)"),
+            (true, false) => format!("≥ {r:.1} % (the open-loop peak is beyond the range)"),
+            (true, true) => "— (both peaks beyond the range)".to_string(),
+        };
+        format!("| {name} | {} | {} | {red} |\n", cell(&o, unit), cell(&cl, unit))
     };
     let mut md = String::from(
         "## Fig. 10 — unbalanced rotor through the critical speeds, with and without control\n\n",
@@ -369,8 +404,18 @@ pub fn fig10(p: &ActuatorParams, out_dir: &Path) -> Result<Section> {
         fpc2,
         "rad",
     ));
-    let reading = |what: &str, o: (f64, f64), cl: (f64, f64)| {
-        let r = 1.0 - cl.1 / o.1;
+    let reading = |what: &str, o: Peak, cl: Peak| {
+        if cl.beyond_range() || o.beyond_range() {
+            return format!(
+                "the {what} peak lies beyond the range ({}), so no reduction is claimed",
+                if cl.beyond_range() {
+                    "closed loop"
+                } else {
+                    "open loop"
+                }
+            );
+        }
+        let r = 1.0 - cl.value() / o.value();
         if r >= 0.5 {
             format!(
                 "the {what} peak drops by {:.0} % — a considerable reduction, as the paper reports",
@@ -396,13 +441,13 @@ pub fn fig10(p: &ActuatorParams, out_dir: &Path) -> Result<Section> {
         c.dp_max_pa,
         reading("bending", ao1, ac1),
         reading("nutation", po2, pc2),
-        pc2.0,
-        po2.0
+        pc2.speed_hz(),
+        po2.speed_hz()
     ));
     md.push_str(&support_reading(
         p,
         k,
-        &[("bending", ao1.0), ("nutation", po2.0)],
+        &[("bending", ao1.speed_hz()), ("nutation", po2.speed_hz())],
     )?);
     md.push_str(&margins_reading(&ex, p, k, design_hz)?);
     let design = crate::actuator::membrane::MembraneDesign::from_toml_str(
@@ -430,13 +475,13 @@ pub fn fig10(p: &ActuatorParams, out_dir: &Path) -> Result<Section> {
     md.push_str(&api684_table(
         &speeds,
         &[
-            ("A open", &c.a_open),
-            ("A closed", &c.a_closed),
-            ("φ open", &c.phi_open),
-            ("φ closed", &c.phi_closed),
+            ("A open", &c.a_open, &ea_o),
+            ("A closed", &c.a_closed, &ea_c),
+            ("φ open", &c.phi_open, &ep_o),
+            ("φ closed", &c.phi_closed, &ep_c),
         ],
         design_hz,
-    ));
+    )?);
     Ok(Section {
         markdown: md,
         files: vec![csv, svg],

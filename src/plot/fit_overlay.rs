@@ -82,3 +82,38 @@ pub fn fit_panels(data: &FrfData, res: &FitResult, reference: Option<(&str, &Act
     }
     panels
 }
+
+/// The weighted residuals of a fit against frequency (log axis), one panel per output, real
+/// and imaginary parts, with the ±2 band a right model stays inside ~95 % of the time (Welch
+/// data, unit variance); the verdict in the title.
+pub fn residual_panels(res: &FitResult) -> Vec<Panel> {
+    let mut out = Vec::new();
+    for (o, name) in [('x', "x_L"), ('p', "ΔP_V")] {
+        let pts: Vec<_> = res.residuals.iter().filter(|r| r.output == o).collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let f: Vec<f64> = pts.iter().map(|r| r.freq_hz).collect();
+        let (f0, f1) = (f[0], f[f.len() - 1]);
+        let mut p = Panel::new(
+            format!(
+                "{name}: weighted residuals (rms {:.3}, whiteness p = {:.2e})",
+                res.rms_weighted_residual, res.whiteness.p_value
+            ),
+            "frequency (Hz)",
+            "weighted residual (–)",
+        )
+        .log(true, false)
+        .with(Series::line("real part", f.clone(), pts.iter().map(|r| r.re).collect()).markers());
+        if pts.iter().any(|r| r.im != 0.0) {
+            p = p.with(
+                Series::line("imaginary part", f.clone(), pts.iter().map(|r| r.im).collect()).markers(),
+            );
+        }
+        p = p
+            .with(Series::line("+2", vec![f0, f1], vec![2.0, 2.0]).dashed())
+            .with(Series::line("−2", vec![f0, f1], vec![-2.0, -2.0]).dashed());
+        out.push(p);
+    }
+    out
+}

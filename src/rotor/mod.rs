@@ -10,6 +10,7 @@
 
 pub mod builder;
 pub mod campbell;
+pub mod critical;
 pub mod fe;
 pub mod file;
 pub mod modal;

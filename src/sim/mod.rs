@@ -7,6 +7,7 @@
 //! - [`signal`] ([`crate::signal`], below the models): step, sine, linear/log chirp, band-limited white noise (seeded), CSV samples.
 //! - [`actuator`]: one actuator run (nonlinear, eq. 13 or eq. 14) into a table + monitor.
 //! - [`monitor`]: when and how far a run left the linear model's range (§3.1.1).
+//! - [`accuracy`]: the error of a run's outputs, from a second run at rtol/100, and its verdict.
 //!
 //! A first-order system is integrated like this:
 //! ```
@@ -22,6 +23,7 @@
 //! assert!((traj.states[10][0] - (-2.0f64).exp()).abs() < 1e-6);
 //! ```
 
+pub mod accuracy;
 pub mod actuator;
 pub mod linear;
 pub mod monitor;
@@ -30,6 +32,7 @@ pub mod ode;
 /// The input signals live below the models ([`crate::signal`]); re-exported here.
 pub use crate::signal;
 pub use crate::signal::{BandLimitedNoise, SampledSignal, Signal, Sweep};
+pub use accuracy::{estimate_accuracy, Accuracy};
 pub use actuator::{simulate_actuator, ActuatorRun, SimModel};
 pub use linear::LinearOde;
 pub use monitor::{Excursion, ValidityReport};

@@ -11,8 +11,12 @@
 //!   `SM_req = min(16 %, 17 % · (1 − 1/(AF − 1.5)))`, of the minimum speed; above the maximum
 //!   continuous speed `SM_req = min(26 %, 10 % + 17 % · (1 − 1/(AF − 1.5)))`, of the maximum
 //!   speed; a critical with AF ≥ 2.5 inside the operating range fails ([`api617_check`]).
+//! - Peaks, half-power points and the API 617 amplitude limit refined on the exact response:
+//!   [`peaks`].
 //! - ISO 21940-11: permissible specific unbalance `e_per = G / Ω_max` for a balance grade G
 //!   (mm/s), and `U_per = e_per · m`.
+
+pub mod peaks;
 
 use crate::error::{require_positive, Result};
 

@@ -6,6 +6,8 @@
 //! - [`margins`]: gain, phase and disk margins of the control loop at the valve inputs.
 //! - [`support`]: the actuator as a frequency-dependent bearing, k(ω) and c(ω), passive or
 //!   under a gain.
+//! - [`verdict`]: the checks after any design (cost change, gain/phase/disk margins, passive
+//!   damping kept, stability) with hints.
 
 pub mod control;
 pub mod coupled;
@@ -15,5 +17,6 @@ pub mod response;
 pub mod runup;
 pub mod support;
 pub mod uncertainty;
+pub mod verdict;
 
 pub use coupled::{CoupledSystem, Measured, OutputRow};

@@ -1,0 +1,102 @@
+//! Critical speeds refined on the exact eigenvalues (eq. 22), not read off the sweep grid: a
+//! critical speed is a root of g(Ω) = f_m(Ω) − Ω/2π, where f_m is the damped natural frequency
+//! (Hz) of the tracked mode m. The Campbell sweep brackets each root (a sign change of g
+//! between two grid speeds); Brent's method ([`crate::numeric::brent_root`]) then solves it on
+//! the eigenvalues computed at each trial speed, the mode followed by its shape (largest modal
+//! assurance criterion against the track at the nearer grid speed). Tolerance 1e-12 of the
+//! speed: the result is limited by the eigenvalues' own accuracy (≈ 1e-13 relative here).
+//!
+//! The solver takes the eigen-analysis as a closure (`speed_hz → modes`), so any modal
+//! method (dense, shift-invert) can be refined the same way.
+
+use super::campbell::{Campbell, CriticalSpeed};
+use super::modal::{mac, Mode, Whirl};
+use crate::error::{Error, Result};
+use crate::numeric::brent_root;
+use serde::Serialize;
+
+/// Relative tolerance of the refined speed.
+pub const SPEED_RTOL: f64 = 1e-12;
+
+/// A critical speed refined on the exact eigenvalues.
+#[derive(Debug, Clone, Serialize)]
+pub struct RefinedCritical {
+    /// Mode number (1-based, as in the Campbell table).
+    pub mode: usize,
+    /// Whirl of the mode at the critical speed.
+    pub whirl: Whirl,
+    /// Critical speed, Hz (= the mode's damped natural frequency there).
+    pub speed_hz: f64,
+    /// Width of Brent's final bracket, Hz (the refinement's own uncertainty).
+    pub bracket_hz: f64,
+    /// The grid estimate (linear interpolation between the sweep speeds), Hz.
+    pub grid_speed_hz: f64,
+    /// Damping ratio of the mode at the critical speed.
+    pub damping_ratio: f64,
+}
+
+/// Root of `freq_hz(speed) − speed` in `[lo_hz, hi_hz]` (the evaluator gives the damped natural
+/// frequency of one mode at a speed, both Hz): (speed, bracket width).
+pub fn refine_crossing(freq_hz: &dyn Fn(f64) -> Result<f64>, lo_hz: f64, hi_hz: f64) -> Result<(f64, f64)> {
+    brent_root(
+        &|s| Ok(freq_hz(s)? - s),
+        lo_hz,
+        hi_hz,
+        SPEED_RTOL * hi_hz.abs().max(1e-300),
+    )
+}
+
+/// The mode of `modes` most like `shape` (largest MAC).
+fn follow<'a>(modes: &'a [Mode], shape: &[num_complex::Complex64]) -> Result<&'a Mode> {
+    modes
+        .iter()
+        .max_by(|a, b| mac(&a.shape, shape).total_cmp(&mac(&b.shape, shape)))
+        .ok_or_else(|| Error::numerical("critical speed", "no mode at a trial speed"))
+}
+
+/// Every 1× crossing of the Campbell diagram `c`, refined with the eigen-analysis `modes`
+/// (`speed_hz → modes`, e.g. `|s| modes_at(&model, Hz(s))`).
+pub fn refined_critical_speeds(
+    c: &Campbell,
+    modes: &(dyn Fn(f64) -> Result<Vec<Mode>> + Sync),
+) -> Result<Vec<RefinedCritical>> {
+    let grid: Vec<CriticalSpeed> = c.critical_speeds();
+    let mut out = Vec::with_capacity(grid.len());
+    for g in grid {
+        let tr = &c.tracks[g.mode - 1];
+        // The grid interval holding the crossing.
+        let k = c
+            .speeds_hz
+            .windows(2)
+            .position(|w| w[0] <= g.speed_hz && g.speed_hz <= w[1])
+            .unwrap_or(0);
+        let (lo, hi) = (c.speeds_hz[k], c.speeds_hz[(k + 1).min(c.speeds_hz.len() - 1)]);
+        if hi <= lo {
+            out.push(RefinedCritical {
+                mode: g.mode,
+                whirl: g.whirl,
+                speed_hz: g.speed_hz,
+                bracket_hz: 0.0,
+                grid_speed_hz: g.speed_hz,
+                damping_ratio: tr[k].damping_ratio,
+            });
+            continue;
+        }
+        let mid = 0.5 * (lo + hi);
+        let mode_at = |s: f64| -> Result<Mode> {
+            let shape = if s <= mid { &tr[k].shape } else { &tr[k + 1].shape };
+            Ok(follow(&modes(s)?, shape)?.clone())
+        };
+        let (speed, width) = refine_crossing(&|s| Ok(mode_at(s)?.freq_hz), lo, hi)?;
+        let m = mode_at(speed)?;
+        out.push(RefinedCritical {
+            mode: g.mode,
+            whirl: m.whirl,
+            speed_hz: speed,
+            bracket_hz: width,
+            grid_speed_hz: g.speed_hz,
+            damping_ratio: m.damping_ratio,
+        });
+    }
+    Ok(out)
+}

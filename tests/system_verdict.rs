@@ -1,0 +1,54 @@
+//! The design verdict (issue 13, case 4): `system design` on the full Friswell 5.9.1 rotor at
+//! 50 Hz stops at once, cancels the valve leakage and leaves a loop with almost no margin — the
+//! verdict flags it, suggests the reduced model, and `--strict` refuses it (exit 3, no gain file).
+mod common;
+use common::run;
+
+#[test]
+fn friswell_full_model_design_is_flagged_and_refused_under_strict() {
+    let dir = std::env::temp_dir().join(format!("hydrorotor-designverdict-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let gain = dir.join("gain.toml");
+    let verdict = dir.join("verdict.json");
+    let rotor = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/rotor-friswell-5-9-1.toml");
+    let args = [
+        "system",
+        "design",
+        "--rotor",
+        rotor,
+        "--speed-hz",
+        "50",
+        "--out",
+        gain.to_str().unwrap(),
+        "--verdict",
+        verdict.to_str().unwrap(),
+    ];
+    let (code, _, err) = run(&args);
+    assert_eq!(code, 0, "{err}");
+    for needle in [
+        "WARN gain margin (dB)",
+        "WARN MIMO disk margin",
+        "WARN ω_K with the gain / passive",
+        "rotor reduce",
+    ] {
+        assert!(err.contains(needle), "missing `{needle}` in:\n{err}");
+    }
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&verdict).unwrap()).unwrap();
+    let failed: Vec<&str> = j["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["pass"] == false)
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert!(
+        failed.contains(&"disk margin") && failed.contains(&"cost reduction"),
+        "{failed:?}"
+    );
+    std::fs::remove_file(&gain).unwrap();
+    let mut strict = args.to_vec();
+    strict.push("--strict");
+    let (code, _, err) = run(&strict);
+    assert_eq!(code, 3, "{err}");
+    assert!(!gain.exists());
+}
