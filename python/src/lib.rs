@@ -196,7 +196,7 @@ impl PyActuator {
 
     /// Time-domain run (the columns of `actuator simulate`) and the validity report (JSON).
     #[pyo3(signature = (input, amplitude_v = None, freq_hz = None, f0_hz = None, f1_hz = None,
-        sweep = "linear", duration_s = None, sample_hz = 10000.0, seed = 1, rtol = 1e-6,
+        sweep = "linear", duration_s = None, sample_hz = 10000.0, seed = 1, rtol = 1e-8,
         model = "nonlinear", t_s = None, u_v = None))]
     #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(

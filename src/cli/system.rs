@@ -443,11 +443,14 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
                 &[s],
                 &hydrorotor::progress::NoProgress,
             )?;
-            Ok(if node_mode {
-                ellipse_major(r.outputs[0][6], r.outputs[0][7])
+            // The same column of the same table as the sweep, at one speed.
+            if node_mode {
+                r.node_table()
             } else {
-                r.coords[0][ci].norm()
-            })
+                r.coordinate_table(ci)
+            }
+            .map(|t| t.rows[0][col])
+            .ok_or_else(|| Error::invalid("unbalance", "the response lacks the requested outputs"))
         };
         super::common::report_api617(
             &speeds,

@@ -170,7 +170,7 @@ class Actuator:
         duration_s: Optional[float] = None,
         sample_hz: float = 10000.0,
         seed: int = 1,
-        rtol: float = 1e-6,
+        rtol: float = 1e-8,
         model: str = "nonlinear",
         t_s: Optional[Sequence[float]] = None,
         u_v: Optional[Sequence[float]] = None,
