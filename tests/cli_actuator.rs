@@ -213,6 +213,24 @@ fn paper_command_writes_fig7_and_summary() {
         assert!(ratio > 1.0, "{row}");
     }
     assert!(summary.contains("acts as a throttle between the chamber ports"));
+    // Issue 13: the full model's closed-loop nutation curve is largest at 250 Hz, the end of the
+    // sweep — labelled "beyond the range", its reduction only a bound; the interior peaks are
+    // resonances with refined speeds (4 decimals) and no label.
+    let nutation_full = summary
+        .lines()
+        .find(|l| l.starts_with("| φ, nutation critical (full model"))
+        .expect("full-model nutation row");
+    assert!(
+        nutation_full.contains("largest at 250.0 Hz, the end of the range: the peak lies beyond the range")
+            && nutation_full.contains("≤ ")
+            && nutation_full.contains("(the closed-loop peak is beyond the range)"),
+        "{nutation_full}"
+    );
+    let bending = summary
+        .lines()
+        .find(|l| l.starts_with("| A, bending critical"))
+        .expect("bending row");
+    assert!(!bending.contains("beyond"), "{bending}");
     // Loop margins of the Fig. 10 controller: at least the textbook 6 dB and 30° everywhere.
     let margins = summary
         .lines()

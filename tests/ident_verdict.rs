@@ -149,6 +149,27 @@ fn frf_file_with_the_wrong_model_is_flagged() {
         .checks
         .iter()
         .any(|c| c.name == "median relative error"));
+    // A fit that cannot match (K* alone free, c_L held 3× too stiff): a relative error of tens
+    // of percent, which the noise-free file cannot explain — flagged by the median relative error.
+    let mut stiff = start;
+    stiff.c_l_n_per_m *= 3.0;
+    let bad = fit(
+        &file,
+        &stiff,
+        &FitOptions {
+            free: vec![Param::KStar],
+            ..opts(zoh, 1)
+        },
+        &NoProgress,
+    )
+    .unwrap();
+    let med = bad
+        .verdict
+        .checks
+        .iter()
+        .find(|c| c.name == "median relative error")
+        .unwrap();
+    assert!(!med.pass && med.value > 0.1, "{}", bad.verdict.to_text());
 }
 
 #[test]

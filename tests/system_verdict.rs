@@ -52,3 +52,41 @@ fn friswell_full_model_design_is_flagged_and_refused_under_strict() {
     assert_eq!(code, 3, "{err}");
     assert!(!gain.exists());
 }
+
+/// Issue 13, case 8: a loop with no gain crossover (a gain of 1e-3 V/m: |l| ≪ 1 everywhere) has
+/// an unbounded phase margin, written `inf` as docs/margins.md says, and no crossover frequency
+/// (`nan`); its gain margin is finite (the phase crossovers exist).
+#[test]
+fn margins_csv_writes_inf_for_an_unbounded_phase_margin() {
+    let dir = std::env::temp_dir().join(format!("hydrorotor-marginsinf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let gain = dir.join("tiny.toml");
+    std::fs::write(
+        &gain,
+        "gain = [[-1e-3, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, -1e-3, 0.0, 0.0, 0.0, 0.0]]\n",
+    )
+    .unwrap();
+    let (code, out, err) = run(&[
+        "system",
+        "margins",
+        "--gain",
+        gain.to_str().unwrap(),
+        "--speeds-hz",
+        "50,100",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let mut lines = out.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    for row in lines {
+        let v: Vec<&str> = row.split(',').collect();
+        for axis in ["x", "y"] {
+            assert_eq!(v[col(&format!("pm_{axis}_deg"))], "inf", "{row}");
+            assert_eq!(v[col(&format!("pm_{axis}_freq_hz"))], "nan", "{row}");
+            assert!(
+                v[col(&format!("gm_{axis}"))].parse::<f64>().unwrap().is_finite(),
+                "{row}"
+            );
+        }
+    }
+}

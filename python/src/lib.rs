@@ -480,7 +480,7 @@ impl PyRotor {
     }
 
     /// Campbell diagram: the CSV text of `rotor campbell` (its `whirl` column is text) and the
-    /// critical speeds (JSON).
+    /// critical speeds refined on the exact eigenvalues (JSON).
     #[pyo3(signature = (speeds_hz, modes = 6))]
     fn campbell(
         &self,
@@ -493,7 +493,16 @@ impl PyRotor {
         let c = py
             .detach(|| hydrorotor::rotor::campbell::campbell(model, &s, modes, &NoProgress))
             .map_err(err)?;
-        let crit = serde_json::to_string(&c.critical_speeds()).map_err(err)?;
+        // Refined on the exact eigenvalues (as `rotor campbell --critical-out`), not read off
+        // the grid: mode, whirl, speed_hz, grid_speed_hz, bracket_hz, damping_ratio.
+        let crit = py
+            .detach(|| {
+                hydrorotor::rotor::critical::refined_critical_speeds(&c, &|sp| {
+                    hydrorotor::rotor::modal::modes_at(model, hydrorotor::units::Hz(sp))
+                })
+            })
+            .map_err(err)?;
+        let crit = serde_json::to_string(&crit).map_err(err)?;
         Ok((c.to_csv_string(), crit))
     }
 

@@ -86,6 +86,21 @@ def test_rotor_campbell_and_unbalance_equal_cli(cli, examples):
     assert_tables_equal(r.unbalance(2, np.linspace(1.0, 100.0, 25)), read_csv(out))
 
 
+def test_critical_speeds_are_refined_and_equal_cli(cli, examples, tmp):
+    """Issue 13: critical speeds refined on the exact eigenvalues, as ``rotor campbell
+    --critical-out``; a 21-point grid gives the 201-point values to 1e-10 (the grid only brackets)."""
+    path = examples / "rotor-friswell-5-9-1.toml"
+    r = hr.Rotor.from_file(path)
+    crit = tmp / "crit.csv"
+    cli("rotor", "campbell", "--model", path, "--speeds-hz", "0:200", "--speed-points", "21", "--modes", "10",
+        "--out", tmp / "c.csv", "--critical-out", crit)
+    ref = read_csv(crit)
+    got = r.critical_speeds(np.linspace(0.0, 200.0, 21), modes=10)
+    np.testing.assert_allclose([c["speed_hz"] for c in got], ref["speed_hz"], rtol=1e-12, atol=0)
+    fine = r.critical_speeds(np.linspace(0.0, 200.0, 201), modes=10)
+    np.testing.assert_allclose(sorted(c["speed_hz"] for c in fine), sorted(ref["speed_hz"]), rtol=1e-10, atol=0)
+
+
 def test_rotor_from_arrays_reproduces_the_file(examples):
     r = hr.Rotor.from_file(examples / "rotor-default.toml")
     m = r.matrices()

@@ -285,7 +285,10 @@ class Rotor:
         return _parse_csv(self._r.campbell(_f64(speeds_hz, "speeds_hz"), modes)[0])
 
     def critical_speeds(self, speeds_hz: Sequence[float], modes: int = 6) -> List[Dict[str, Any]]:
-        """Critical speeds (1× crossings of the tracked modes) over ``speeds_hz``."""
+        """Critical speeds (1× crossings of the tracked modes) over ``speeds_hz``, refined by
+        Brent's method on the exact eigenvalues (``speed_hz``; ``grid_speed_hz`` is the grid's
+        linear interpolation, ``bracket_hz`` the final bracket), as ``rotor campbell
+        --critical-out``."""
         return json.loads(self._r.campbell(_f64(speeds_hz, "speeds_hz"), modes)[1])
 
     def unbalance(self, node: Union[int, str], speeds_hz: Sequence[float]) -> Table:
