@@ -123,6 +123,12 @@ impl Verdict {
         self.hints.push(h.into());
     }
 
+    /// Append the checks and hints of `other` (a verdict on another aspect of the same result).
+    pub fn merge(&mut self, other: Verdict) {
+        self.checks.extend(other.checks);
+        self.hints.extend(other.hints);
+    }
+
     /// Every check passed.
     pub fn passed(&self) -> bool {
         self.checks.iter().all(|c| c.pass)

@@ -11,6 +11,8 @@
 //! - API 684 amplification factor of the Fig. 10 bending critical (two-mode example rotor, open
 //!   loop) from 500 and 5000 sweep points: equal to 1e-6 (grid values were 41.65 and 44.96).
 //! - The undamped Friswell rotor fails the API 617 amplitude limit at the probe.
+mod common;
+use common::run;
 use hydrorotor::actuator::ActuatorParams;
 use hydrorotor::progress::NoProgress;
 use hydrorotor::rotor::campbell::campbell;
@@ -111,4 +113,89 @@ fn undamped_rotor_fails_the_api617_amplitude_limit() {
     let c = api617_amplitude_check(&speeds, &a, &exact, 40.0, 50.0).unwrap();
     assert!(c.max_pp_m > c.limit_pp_m, "{c:?}");
     assert_eq!(c.limit_pp_m, 25.4e-6);
+}
+
+/// Every sweep carries a verdict: `rotor campbell` with too few modes (the 6th of Friswell 5.9.1
+/// is 68 Hz at 200 Hz spin: higher modes may cross 1× unseen — 10 modes find 8 criticals, 6 find
+/// 6) is flagged and `--strict` refuses it; `rotor unbalance` over 1–10 Hz, still rising towards
+/// the 13.75 Hz critical, has its largest response beyond the range.
+#[test]
+fn sweeps_carry_verdicts_too_few_modes_and_edge_peaks_are_flagged() {
+    let dir = std::env::temp_dir().join(format!("hydrorotor-sweepverdict-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/rotor-friswell-5-9-1.toml");
+    let out = dir.join("c.csv");
+    let camp = |modes: &str, strict: bool| {
+        let mut a = vec![
+            "rotor",
+            "campbell",
+            "--model",
+            model,
+            "--speeds-hz",
+            "0:200",
+            "--speed-points",
+            "21",
+            "--modes",
+            modes,
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        if strict {
+            a.push("--strict");
+        }
+        run(&a)
+    };
+    let (code, _, err) = camp("6", false);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("WARN highest tracked mode above 1×") && err.contains("raise --modes"),
+        "{err}"
+    );
+    let (code, _, err) = camp("10", false);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("verdict on the Campbell critical speeds: all checks pass"),
+        "{err}"
+    );
+    std::fs::remove_file(&out).unwrap();
+    let (code, _, err) = camp("6", true);
+    assert_eq!(code, 3, "{err}");
+    assert!(!out.exists());
+    let table = dir.join("u.csv");
+    let unb = |range: &str, strict: bool| {
+        let mut a = vec![
+            "rotor",
+            "unbalance",
+            "--model",
+            model,
+            "--node",
+            "2",
+            "--speeds-hz",
+            range,
+            "--speed-points",
+            "40",
+            "--out",
+            table.to_str().unwrap(),
+        ];
+        if strict {
+            a.push("--strict");
+        }
+        run(&a)
+    };
+    let (code, _, err) = unb("1:10", false);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("the peak lies beyond the range") && err.contains("widen --speeds-hz"),
+        "{err}"
+    );
+    let (code, _, err) = unb("1:30", false);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("all checks pass") && err.contains("a resonance"),
+        "{err}"
+    );
+    std::fs::remove_file(&table).unwrap();
+    let (code, _, err) = unb("1:10", true);
+    assert_eq!(code, 3, "{err}");
+    assert!(!table.exists());
 }

@@ -264,53 +264,66 @@ fn parse_operating_range(flag: &str, text: &str) -> Result<(f64, f64)> {
     Ok((lo, hi))
 }
 
-/// API 617 check of the unbalance response `amp(speeds)` against the operating range: the
-/// separation margin of each resonance peak (refined on `exact`, the response at one speed) and,
-/// for a displacement in metres (`amplitude_m`), the amplitude limit at the probe. The table goes
-/// to stderr when the CSV went to stdout, else stdout; the verdict to stderr (and `verdict_json`).
-#[allow(clippy::too_many_arguments)]
-pub fn report_api617(
+/// The verdict on the unbalance response `amp(speeds)` (`exact`: the response at one speed):
+/// whether its largest value is an interior resonance or beyond the range, and with an operating
+/// range the API 617 check — the separation margin of each resonance peak (refined on `exact`)
+/// and, for a displacement in metres (`amplitude_m`), the amplitude limit at the probe. The API
+/// 617 table goes to stderr when the CSV went to stdout, else stdout; the verdict is returned
+/// (for [`finish_verdict`] before the table is written, so `--strict` writes nothing).
+pub fn report_sweep(
     speeds_hz: &[f64],
     amp: &[f64],
     exact: hydrorotor::standards::peaks::Exact,
-    range: (f64, f64),
+    range: Option<(f64, f64)>,
     curve: &str,
     amplitude_m: bool,
     csv_on_stdout: bool,
-    verdict_json: Option<&std::path::Path>,
-) -> anyhow::Result<()> {
-    use hydrorotor::standards::peaks::{api617_amplitude_check, api617_report_exact, api617_verdict};
-    let checks = api617_report_exact(speeds_hz, amp, exact, range.0, range.1)?;
-    let fails = checks.iter().filter(|c| c.pass == Some(false)).count();
-    let text = format!(
-        "API 617 separation margins of {curve}, {} (peaks and half-power points refined on the exact response, SM as a fraction of the nearer operating limit):\n{}{}\n",
-        if range.0 == range.1 {
-            format!("operating speed {} Hz", range.0)
-        } else {
-            format!("operating range {}–{} Hz", range.0, range.1)
-        },
-        hydrorotor::standards::api617_table(&checks),
-        if fails > 0 {
-            format!("{fails} critical speed(s) FAIL the API 617 separation margin")
-        } else {
-            "all critical speeds meet the API 617 separation margin".to_string()
-        }
-    );
-    if csv_on_stdout {
-        eprint!("{text}");
-    } else {
-        print!("{text}");
-    }
-    let amp_check = if amplitude_m {
-        Some(api617_amplitude_check(speeds_hz, amp, exact, range.0, range.1)?)
-    } else {
-        None
+) -> anyhow::Result<hydrorotor::verdict::Verdict> {
+    use hydrorotor::standards::peaks::{
+        api617_amplitude_check, api617_report_exact, api617_verdict, sweep_verdict,
     };
-    let verdict = super::spell_hints(api617_verdict(&checks, amp_check.as_ref(), curve));
-    if let Some(p) = verdict_json {
-        hydrorotor::io::write_atomic(p, serde_json::to_string_pretty(&verdict)?.as_bytes())?;
+    let mut verdict = sweep_verdict(speeds_hz, amp, exact, curve)?;
+    if let Some(range) = range {
+        let checks = api617_report_exact(speeds_hz, amp, exact, range.0, range.1)?;
+        let fails = checks.iter().filter(|c| c.pass == Some(false)).count();
+        let text = format!(
+            "API 617 separation margins of {curve}, {} (peaks and half-power points refined on the exact response, SM as a fraction of the nearer operating limit):\n{}{}\n",
+            if range.0 == range.1 {
+                format!("operating speed {} Hz", range.0)
+            } else {
+                format!("operating range {}–{} Hz", range.0, range.1)
+            },
+            hydrorotor::standards::api617_table(&checks),
+            if fails > 0 {
+                format!("{fails} critical speed(s) FAIL the API 617 separation margin")
+            } else {
+                "all critical speeds meet the API 617 separation margin".to_string()
+            }
+        );
+        if csv_on_stdout {
+            eprint!("{text}");
+        } else {
+            print!("{text}");
+        }
+        let amp_check = if amplitude_m {
+            Some(api617_amplitude_check(speeds_hz, amp, exact, range.0, range.1)?)
+        } else {
+            None
+        };
+        let api = api617_verdict(&checks, amp_check.as_ref(), curve);
+        verdict.subject = api.subject.clone();
+        verdict.merge(api);
     }
-    judge(&verdict)
+    Ok(verdict)
+}
+
+/// Spell the hints as flags, write `v` to `json` (if given), print it and judge it ([`judge`]).
+pub fn finish_verdict(v: hydrorotor::verdict::Verdict, json: Option<&std::path::Path>) -> anyhow::Result<()> {
+    let v = super::spell_hints(v);
+    if let Some(p) = json {
+        hydrorotor::io::write_atomic(p, serde_json::to_string_pretty(&v)?.as_bytes())?;
+    }
+    judge(&v)
 }
 
 /// `--strict` given (set once by [`super::run`]).

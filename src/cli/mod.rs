@@ -65,7 +65,8 @@ const FLAG_OF: [(&str, &str); 12] = [
 
 /// The library's verdict hints name the setting to change by a key ([`hydrorotor::verdict::Hint`]);
 /// this is how to change it on the command line.
-const HINT_FLAG: [(&str, &str); 7] = [
+const HINT_FLAG: [(&str, &str); 8] = [
+    ("modes", "raise --modes"),
     ("input_hold=zoh", "add --zoh-input"),
     ("input_hold=continuous", "drop --zoh-input"),
     ("band_hz", "--fmin-hz/--fmax-hz"),

@@ -65,6 +65,9 @@ pub struct CampbellArgs {
     /// (`mode,whirl,speed_hz,speed_rpm,grid_speed_hz,bracket_hz,damping_ratio`).
     #[arg(long)]
     critical_out: Option<PathBuf>,
+    /// JSON file with the verdict on the critical speeds (refinement, modes tracked high enough).
+    #[arg(long)]
+    verdict: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -121,7 +124,7 @@ pub struct ReduceArgs {
 pub fn run(cmd: RotorCmd) -> anyhow::Result<()> {
     match cmd {
         RotorCmd::Modal(a) => modal(a),
-        RotorCmd::Campbell(a) => campbell_cmd(a),
+        RotorCmd::Campbell(a) => return campbell_cmd(a),
         RotorCmd::Unbalance(a) => return unbalance_cmd(a),
         RotorCmd::Reduce(a) => reduce(a),
     }?;
@@ -204,17 +207,25 @@ fn modal(a: ModalArgs) -> Result<()> {
     Ok(())
 }
 
-fn campbell_cmd(a: CampbellArgs) -> Result<()> {
+fn campbell_cmd(a: CampbellArgs) -> anyhow::Result<()> {
     let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz, a.speed_points, "--speed-points")?;
     for (flag, p) in [("--out", &a.out), ("--critical-out", &a.critical_out)] {
         if let Some(p) = p {
             super::common::out_format(flag, p, &[super::common::OutFormat::Csv])?;
         }
     }
+    super::common::check_verdict_out(a.verdict.as_deref())?;
     let model = load_rotor(&a.model)?;
     let pb = progress(speeds.len() as u64, "campbell");
     let c = campbell(&model, &speeds, a.modes, &pb)?;
     pb.finish_and_clear();
+    let crit = hydrorotor::rotor::critical::refined_critical_speeds(&c, &|s| {
+        modes_at(&model, hydrorotor::units::Hz(s))
+    })?;
+    super::common::finish_verdict(
+        hydrorotor::rotor::critical::campbell_verdict(&c, &crit),
+        a.verdict.as_deref(),
+    )?;
     write_or_stdout(a.out.as_deref(), &c.to_csv_string())?;
     if let Some(p) = &a.plot {
         hydrorotor::plot::write_svg(
@@ -224,12 +235,6 @@ fn campbell_cmd(a: CampbellArgs) -> Result<()> {
             1,
         )?;
     }
-    if a.out.is_none() && a.critical_out.is_none() {
-        return Ok(());
-    }
-    let crit = hydrorotor::rotor::critical::refined_critical_speeds(&c, &|s| {
-        modes_at(&model, hydrorotor::units::Hz(s))
-    })?;
     if let Some(p) = &a.critical_out {
         use hydrorotor::io::csv_table::format_number;
         let mut t = String::from("mode,whirl,speed_hz,speed_rpm,grid_speed_hz,bracket_hz,damping_ratio\n");
@@ -286,23 +291,21 @@ fn unbalance_cmd(a: UnbalanceArgs) -> anyhow::Result<()> {
     let r = unbalance_response(&model, &probe, &speeds, &pb)?;
     pb.finish_and_clear();
     let table = unbalance::to_csv_table(&r);
+    let major: Vec<f64> = r.iter().map(|p| p.major_m()).collect();
+    let exact = |s: f64| -> Result<f64> {
+        Ok(unbalance_response(&model, &probe, &[s], &hydrorotor::progress::NoProgress)?[0].major_m())
+    };
+    let verdict = super::common::report_sweep(
+        &speeds,
+        &major,
+        &exact,
+        range,
+        &format!("the {name} orbit"),
+        true,
+        a.out.is_none(),
+    )?;
+    super::common::finish_verdict(verdict, a.verdict.as_deref())?;
     super::common::write_table("--out", a.out.as_deref(), &table)?;
-    if let Some(range) = range {
-        let major: Vec<f64> = r.iter().map(|p| p.major_m()).collect();
-        let exact = |s: f64| -> Result<f64> {
-            Ok(unbalance_response(&model, &probe, &[s], &hydrorotor::progress::NoProgress)?[0].major_m())
-        };
-        super::common::report_api617(
-            &speeds,
-            &major,
-            &exact,
-            range,
-            &format!("the {name} orbit"),
-            true,
-            a.out.is_none(),
-            a.verdict.as_deref(),
-        )?;
-    }
     if let Some(p) = &a.plot {
         hydrorotor::plot::write_svg(
             p,

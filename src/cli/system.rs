@@ -420,8 +420,7 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
             }
         );
     }
-    super::common::write_table("--out", a.out.as_deref(), &table)?;
-    if let Some(range) = range {
+    {
         // Column 5 is major_m in node mode, column 1 the amplitude of one coordinate.
         let (col, curve) = if node_mode {
             (5, format!("the node {} orbit", a.node.unwrap_or(0)))
@@ -452,17 +451,11 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
             .map(|t| t.rows[0][col])
             .ok_or_else(|| Error::invalid("unbalance", "the response lacks the requested outputs"))
         };
-        super::common::report_api617(
-            &speeds,
-            &amp,
-            &exact,
-            range,
-            &curve,
-            node_mode,
-            a.out.is_none(),
-            a.verdict.as_deref(),
-        )?;
+        let verdict =
+            super::common::report_sweep(&speeds, &amp, &exact, range, &curve, node_mode, a.out.is_none())?;
+        super::common::finish_verdict(verdict, a.verdict.as_deref())?;
     }
+    super::common::write_table("--out", a.out.as_deref(), &table)?;
     Ok(())
 }
 

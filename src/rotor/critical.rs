@@ -100,3 +100,55 @@ pub fn refined_critical_speeds(
     }
     Ok(out)
 }
+
+/// The verdict on a Campbell sweep and its refined critical speeds:
+/// - **refinement**: the largest final Brent bracket as a fraction of its speed ≤ 1e-9;
+/// - **modes tracked high enough**: min over the sweep of f_top(Ω) − Ω ≥ 0, f_top the highest
+///   tracked mode's damped frequency (Hz). While the highest tracked mode stays above the 1×
+///   line, every higher mode (above it at each speed) does too, so no critical speed in the range
+///   was missed; otherwise one may have been, and the hint says to track more modes.
+pub fn campbell_verdict(c: &Campbell, crit: &[RefinedCritical]) -> crate::verdict::Verdict {
+    use crate::verdict::{Bound, Check, Hint, Verdict};
+    let mut v = Verdict::new("Campbell critical speeds");
+    let worst = crit
+        .iter()
+        .map(|r| r.bracket_hz / r.speed_hz.abs().max(f64::MIN_POSITIVE))
+        .fold(0.0, f64::max);
+    v.push(Check::new(
+        "refinement bracket / speed",
+        worst,
+        Bound::AtMost,
+        1e-9,
+        format!(
+            "{} critical speed(s), each a root of f_m(Ω) − Ω solved on the exact eigenvalues",
+            crit.len()
+        ),
+    ));
+    if let Some(top) = c.tracks.last() {
+        let (gap, at) = top
+            .iter()
+            .zip(&c.speeds_hz)
+            .map(|(m, &s)| (m.freq_hz - s, s))
+            .fold((f64::INFINITY, f64::NAN), |a, b| if b.0 < a.0 { b } else { a });
+        v.push(Check::new(
+            "highest tracked mode above 1× (Hz)",
+            gap,
+            Bound::AtLeast,
+            0.0,
+            format!(
+                "mode {} minus the spin speed, smallest at {at} Hz: below 0 an untracked higher mode may cross 1× in the range too",
+                c.tracks.len()
+            ),
+        ));
+        if gap < 0.0 {
+            v.hint(Hint::about(
+                "modes",
+                format!(
+                    "track more modes than {}: the highest tracked one crosses the 1× line, so a critical speed of a higher mode may be missing",
+                    c.tracks.len()
+                ),
+            ));
+        }
+    }
+    v
+}

@@ -21,7 +21,7 @@
 use super::{api617_check, critical_peaks, CriticalPeak, SeparationCheck};
 use crate::error::{Error, Result};
 use crate::numeric::{brent_max, brent_root};
-use crate::verdict::{Bound, Check, Verdict};
+use crate::verdict::{Bound, Check, Hint, Verdict};
 
 /// The edition the API 617 rules here are quoted from.
 pub const API617_EDITION: &str = "API 617 8th ed. (2014), Part 1";
@@ -175,6 +175,42 @@ pub fn refined_peaks(speeds: &[f64], amp: &[f64], exact: Exact) -> Result<Vec<Cr
     Ok(out)
 }
 
+/// The verdict on a response sweep: is its largest value an interior resonance (refined on
+/// `exact`) or at an end of the sweep, where the peak lies **beyond the range**? The check's
+/// value is the number of sweep speeds between the largest sample and the nearer end (0 at an
+/// end; at least 1 passes).
+pub fn sweep_verdict(speeds: &[f64], amp: &[f64], exact: Exact, curve: &str) -> Result<Verdict> {
+    let mut v = Verdict::new(&format!("response sweep of {curve}"));
+    let n = speeds.len().min(amp.len());
+    let Some(k) = (0..n).max_by(|&i, &j| amp[i].total_cmp(&amp[j])) else {
+        return Ok(v);
+    };
+    let Some(p) = largest_peak(speeds, amp, exact)? else {
+        return Ok(v);
+    };
+    v.push(Check::new(
+        "sweep speeds between the largest response and the end",
+        k.min(n - 1 - k) as f64,
+        Bound::AtLeast,
+        1.0,
+        match p {
+            Peak::Resonance { speed_hz, value, .. } => {
+                format!("a resonance, {value:e} at {speed_hz} Hz (refined on the exact response)")
+            }
+            Peak::BeyondRange { speed_hz, value } => format!(
+                "largest value {value:e} at {speed_hz} Hz, the end of the sweep: the peak lies beyond the range"
+            ),
+        },
+    ));
+    if p.beyond_range() {
+        v.hint(Hint::about(
+            "speeds_hz",
+            "the response is still rising at the end of the sweep: extend the speed range past it",
+        ));
+    }
+    Ok(v)
+}
+
 /// API 617 unbalance-response amplitude limit A₁, m peak-to-peak, for the maximum continuous
 /// speed `mcs_hz`: 25.4 µm · √(12 000 rpm / N_mc), at most 25.4 µm.
 pub fn api617_amplitude_limit_m(mcs_hz: f64) -> f64 {
@@ -253,7 +289,7 @@ pub fn api617_verdict(checks: &[SeparationCheck], amp: Option<&AmplitudeCheck>, 
                 ch.pass = pass;
                 v.push(ch);
             }
-            _ => v.hint(crate::verdict::Hint::about(
+            _ => v.hint(Hint::about(
                 "speeds_hz",
                 format!(
                     "the peak at {:.6} Hz has a half-power point outside the sweep: its AF and margin are unknown — widen the speed range",
