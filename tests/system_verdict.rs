@@ -90,3 +90,57 @@ fn margins_csv_writes_inf_for_an_unbounded_phase_margin() {
         }
     }
 }
+
+/// No false alarm, and the hint's way out works: the same rotor reduced to 6 modes with static
+/// correction designs fine at 50 Hz (every check passes: cost −84 %, GM 8.0 dB, PM 36.7°, disk
+/// 0.64), and that gain checked on the full Friswell model (`system::verdict::assess_design`)
+/// keeps GM ≥ 6 dB, PM ≥ 30°, disk margins ≥ 0.3, ω_K and stability over 1–250 Hz.
+#[test]
+fn reduced_model_design_passes_and_holds_on_the_full_model() {
+    use hydrorotor::actuator::ActuatorParams;
+    use hydrorotor::system::control::StaticGain;
+    use hydrorotor::system::verdict::assess_design;
+    let dir = std::env::temp_dir().join(format!("hydrorotor-reduceddesign-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let full = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/rotor-friswell-5-9-1.toml");
+    let (reduced, gain, verdict) = (
+        dir.join("reduced.toml"),
+        dir.join("gain.toml"),
+        dir.join("v.json"),
+    );
+    let (code, _, err) = run(&[
+        "rotor",
+        "reduce",
+        "--model",
+        full,
+        "--modes",
+        "6",
+        "--static-correction",
+        "--out",
+        reduced.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = run(&[
+        "--strict",
+        "system",
+        "design",
+        "--rotor",
+        reduced.to_str().unwrap(),
+        "--speed-hz",
+        "50",
+        "--out",
+        gain.to_str().unwrap(),
+        "--verdict",
+        verdict.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("verdict on the system design: all checks pass"),
+        "{err}"
+    );
+    let g = StaticGain::load(&gain).unwrap();
+    let rotor = hydrorotor::rotor::load_rotor(std::path::Path::new(full)).unwrap();
+    let speeds: Vec<f64> = (0..50).map(|i| 1.0 + 249.0 * i as f64 / 49.0).collect();
+    let (v, _) = assess_design(&rotor, &ActuatorParams::paper_fig6(), &g, 50.0, &speeds).unwrap();
+    assert!(v.passed(), "{}", v.to_text());
+}
