@@ -210,10 +210,16 @@ fn simulated_continuous_record_fitted_as_zoh_is_flagged_and_refused_under_strict
         "--report",
         report.to_str().unwrap(),
     ];
-    // Right: continuous input, band inside the excitation.
-    let (code, _, err) = run(&common);
+    // Right: continuous input, band inside the excitation; the residual plot is drawn.
+    let plot = dir.join("res.svg");
+    let mut right = common.to_vec();
+    right.extend(["--residual-plot", plot.to_str().unwrap()]);
+    let (code, _, err) = run(&right);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("all checks pass"), "{err}");
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.starts_with("<svg") || svg.contains("<svg"), "not an SVG");
+    assert!(svg.contains("weighted residual"), "no residual axis in the plot");
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     assert!(j["verdict"]["checks"].as_array().unwrap().len() >= 4, "{j}");
     // Wrong: --zoh-input on a continuous record.
