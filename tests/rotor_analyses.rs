@@ -320,3 +320,75 @@ fn unbalance_power_balance() {
         );
     }
 }
+
+/// J_L Q⁻¹ J_Lᵀ (2×2): the static compliance at the actuator bearing.
+fn bearing_compliance(m: &RotorModel) -> faer::Mat<f64> {
+    let q = m.stiffness_at(0.0);
+    let qs = faer::Mat::<f64>::from_fn(q.nrows(), q.ncols(), |i, j| 0.5 * (q[(i, j)] + q[(j, i)]));
+    let jt = m.bearing_jacobian.transpose().to_owned();
+    let x = hydrorotor::lti::freq_response::solve_dense_real(&qs, &jt).unwrap();
+    &m.bearing_jacobian * &x
+}
+
+/// The static-corrected reduction (issue 14: it was refused for every N on the shipped
+/// matrix rotor) keeps the static compliance at the bearing exactly: J_L Q⁻¹ J_Lᵀ of the full
+/// and of the reduced model agree to 1e-9 relative (the Gram–Schmidt and two dense solves lose
+/// a few digits to the condition of Q; a missing static shape would leave an error of the
+/// truncated modes' share, tens of per cent with one mode). The reduced mass stays the identity.
+#[test]
+fn static_correction_keeps_bearing_compliance() {
+    use hydrorotor::rotor::reduction::ritz_reduce_static_corrected;
+    let default = rotor_from_toml_str(
+        &std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/examples/rotor-default.toml"
+        ))
+        .unwrap(),
+        "rotor-default.toml",
+    )
+    .unwrap();
+    // The shipped matrix rotor is held only by the actuator (rigid-body modes, Q singular): the
+    // reduction works and adds the two residual-flexibility shapes.
+    for n in [2, 4] {
+        let red = ritz_reduce_static_corrected(&default, n, hydrorotor::units::RadPerS(0.0)).unwrap();
+        assert_eq!(red.model.n_dof(), n + 2, "default, n = {n}");
+        assert!(red.freqs_hz.iter().all(|f| f.is_finite()));
+    }
+    for (name, model) in [("friswell", friswell())] {
+        let full = bearing_compliance(&model);
+        let scale = (0..2).map(|i| full[(i, i)].abs()).fold(0.0, f64::max);
+        for n in [1, 2, 4] {
+            let red = ritz_reduce_static_corrected(&model, n, hydrorotor::units::RadPerS(0.0)).unwrap();
+            let f_r = red.model.n_dof();
+            assert!(
+                (n + 1..=n + 2).contains(&f_r),
+                "{name} n = {n}: {f_r} coordinates"
+            );
+            let c = bearing_compliance(&red.model);
+            for i in 0..2 {
+                for j in 0..2 {
+                    let err = (c[(i, j)] - full[(i, j)]).abs() / scale;
+                    assert!(err < 1e-9, "{name} n = {n}: compliance [{i}][{j}] off by {err:e}");
+                }
+                for j in 0..f_r {
+                    let want = if i == j { 1.0 } else { 0.0 };
+                    assert!((red.model.mass[(i, j)] - want).abs() < 1e-12);
+                }
+            }
+            // Plain truncation to one mode misses part of it: the correction is doing work.
+            if n == 1 {
+                let plain = ritz_reduce(&model, 1, hydrorotor::units::RadPerS(0.0)).unwrap();
+                let q = plain.model.stiffness_at(0.0);
+                let j0 = &plain.model.bearing_jacobian;
+                let c0 = j0
+                    * hydrorotor::lti::freq_response::solve_dense_real(&q, &j0.transpose().to_owned())
+                        .unwrap_or_else(|| faer::Mat::zeros(1, 2));
+                let err0 = (0..2)
+                    .map(|i| (c0[(i, i)] - full[(i, i)]).abs())
+                    .fold(0.0, f64::max)
+                    / scale;
+                assert!(err0 > 1e-3, "{name}: one mode alone already exact ({err0:e})?");
+            }
+        }
+    }
+}

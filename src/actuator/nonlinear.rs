@@ -24,7 +24,7 @@
 
 use super::params::ActuatorParams;
 use super::valve::FourWayValve;
-use crate::error::{require_non_negative, require_positive, Error, Result};
+use crate::error::{require_magnitude, require_non_negative, Error, Result};
 use crate::ode::OdeSystem;
 use crate::signal::Signal;
 use serde::{Deserialize, Serialize};
@@ -74,12 +74,22 @@ impl NonlinearParams {
     /// Check ranges: all finite; ΔP_S, U_N, p_tr, band > 0; R, floor ≥ 0; floor + band < R;
     /// p_tr and band < ΔP_S/4.
     pub fn validate(&self) -> Result<()> {
-        require_positive("supply_pressure_diff_pa", self.supply_pressure_diff_pa)?;
+        // Plausible magnitudes (SI): outside them a value is a unit or typing error, and the
+        // √ law and the voltage clip lose meaning (U_N = 1e-7 V made the clip range empty).
+        require_magnitude("supply_pressure_diff_pa", self.supply_pressure_diff_pa, 1e4, 1e9)?;
         require_non_negative("return_pressure_pa", self.return_pressure_pa)?;
-        require_positive("nominal_voltage_v", self.nominal_voltage_v)?;
-        require_positive("laminar_transition_pa", self.laminar_transition_pa)?;
+        require_magnitude("nominal_voltage_v", self.nominal_voltage_v, 1e-3, 1e4)?;
+        require_magnitude("laminar_transition_pa", self.laminar_transition_pa, 1e-3, 1e8)?;
         require_non_negative("cavitation_pressure_pa", self.cavitation_pressure_pa)?;
-        require_positive("pressure_bound_band_pa", self.pressure_bound_band_pa)?;
+        require_magnitude("pressure_bound_band_pa", self.pressure_bound_band_pa, 1e-3, 1e8)?;
+        for (field, v) in [
+            ("return_pressure_pa", self.return_pressure_pa),
+            ("cavitation_pressure_pa", self.cavitation_pressure_pa),
+        ] {
+            if v > 1e8 {
+                return Err(Error::out_of_range(field, v, "must be 0…1e8 Pa (SI units)"));
+            }
+        }
         let quarter = 0.25 * self.supply_pressure_diff_pa;
         let range = |field: &str, value: f64, allowed: String| Error::out_of_range(field, value, allowed);
         if self.laminar_transition_pa >= quarter {
@@ -286,7 +296,9 @@ impl<'a> NonlinearActuator<'a> {
     /// Typical magnitude of each state for an input of `u_peak_v` volts (tolerance scaling).
     pub fn state_scales(&self, u_peak_v: f64) -> Vec<f64> {
         let p = &self.params;
-        let u = u_peak_v.abs().clamp(1e-6, self.nl.nominal_voltage_v);
+        let u = u_peak_v
+            .abs()
+            .clamp(1e-6_f64.min(self.nl.nominal_voltage_v), self.nl.nominal_voltage_v);
         let x = p.static_gain_m_per_v() * u;
         let dp = (p.k_v_m3_per_v_s / p.k_pq_m5_per_n_s * u).min(self.nl.supply_pressure_diff_pa);
         let w = p.omega_alpha_rad_s().max(p.omega_beta_rad_s());

@@ -125,12 +125,23 @@ fn info(a: InfoArgs) -> anyhow::Result<()> {
 }
 
 fn bode_cmd(a: BodeArgs) -> anyhow::Result<()> {
-    let p = load_actuator(a.params.as_ref())?;
+    use hydrorotor::limits::{check_count, check_freqs_hz, MAX_FREQ_HZ, MAX_FREQ_POINTS, MIN_FREQ_HZ};
     let freqs = match &a.freqs_hz {
-        Some(list) => parse_list("--freqs-hz", list)?,
-        None => log_space_hz(a.fmin_hz, a.fmax_hz, a.points)?,
+        Some(list) => {
+            let f = parse_list("--freqs-hz", list)?;
+            check_freqs_hz("--freqs-hz", &f)?;
+            f
+        }
+        None => {
+            for (flag, v) in [("--fmin-hz", a.fmin_hz), ("--fmax-hz", a.fmax_hz)] {
+                hydrorotor::error::require_magnitude(flag, v, MIN_FREQ_HZ, MAX_FREQ_HZ)?;
+            }
+            check_count("--points", a.points, 2, MAX_FREQ_POINTS)?;
+            log_space_hz(a.fmin_hz, a.fmax_hz, a.points)?
+        }
     };
     super::common::check_table_out("--out", a.out.as_deref())?;
+    let p = load_actuator(a.params.as_ref())?;
     let table = bode(&p, a.model, BodeRoute::StateSpace, &freqs)?;
     super::common::write_table("--out", a.out.as_deref(), &table.to_csv())?;
     if let Some(plot) = &a.plot {

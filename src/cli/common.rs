@@ -408,3 +408,62 @@ pub fn load_rotor(path: &Path) -> Result<hydrorotor::rotor::RotorModel> {
     }
     Ok(model)
 }
+
+/// Put the user's flags into an error the library raised in its own terms: `map` pairs a
+/// library name (`start_hz`) with the flag that set it (`--from-hz`). The field of a range
+/// error, the argument of an invalid-argument error and any mention in the explanation are
+/// renamed; other errors pass unchanged.
+pub fn in_flags(e: hydrorotor::Error, map: &[(&str, &str)]) -> hydrorotor::Error {
+    use hydrorotor::Error;
+    let rename = |name: String| -> String {
+        map.iter()
+            .find(|(lib, _)| *lib == name)
+            .map(|(_, flag)| flag.to_string())
+            .unwrap_or(name)
+    };
+    let rewrite = |text: String| -> String {
+        let mut t = text;
+        for (lib, flag) in map {
+            t = replace_word(&t, lib, flag);
+        }
+        t
+    };
+    match e {
+        Error::OutOfRange {
+            file,
+            field,
+            value,
+            allowed,
+        } => Error::OutOfRange {
+            file,
+            field: rename(field),
+            value,
+            allowed: rewrite(allowed),
+        },
+        Error::InvalidArgument { what, message } => Error::InvalidArgument {
+            what: rename(what),
+            message: rewrite(message),
+        },
+        other => other,
+    }
+}
+
+/// `text` with every whole-word `word` (not part of a longer identifier) replaced by `with`.
+fn replace_word(text: &str, word: &str, with: &str) -> String {
+    let is_ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(i) = rest.find(word) {
+        let before = rest[..i].chars().next_back();
+        let after = rest[i + word.len()..].chars().next();
+        out.push_str(&rest[..i]);
+        if before.is_some_and(is_ident) || after.is_some_and(is_ident) {
+            out.push_str(word);
+        } else {
+            out.push_str(with);
+        }
+        rest = &rest[i + word.len()..];
+    }
+    out.push_str(rest);
+    out
+}

@@ -86,6 +86,9 @@ pub struct IdentifyArgs {
     residual_plot: Option<PathBuf>,
 }
 
+/// Most Levenberg–Marquardt starts (each is a full fit; 1000 take minutes).
+const MAX_STARTS: usize = 1000;
+
 pub fn run(a: IdentifyArgs) -> anyhow::Result<()> {
     use super::common::{out_format, OutFormat};
     out_format("--out", &a.out, &[OutFormat::Toml])?;
@@ -96,6 +99,16 @@ pub fn run(a: IdentifyArgs) -> anyhow::Result<()> {
         if let Some(p) = p {
             out_format(flag, p, &[f])?;
         }
+    }
+    hydrorotor::limits::check_count("--starts", a.starts, 1, MAX_STARTS)?;
+    for (flag, v) in [("--fmin-hz", a.fmin_hz), ("--fmax-hz", a.fmax_hz)] {
+        if let Some(f) = v {
+            use hydrorotor::limits::{MAX_FREQ_HZ, MIN_FREQ_HZ};
+            hydrorotor::error::require_magnitude(flag, f, MIN_FREQ_HZ, MAX_FREQ_HZ)?;
+        }
+    }
+    if let Some(fs) = a.sample_rate_hz {
+        hydrorotor::error::require_magnitude("--sample-rate-hz", fs, 1e-6, 1e12)?;
     }
     let start = load_actuator(a.params.as_ref())?;
     let free = Param::parse_list(&a.free)?;

@@ -71,7 +71,13 @@ pub fn run(a: MembraneArgs) -> anyhow::Result<()> {
             );
         }
         let checker = StressChecker::new(&design, &derived)?;
+        checker.check_point("--at X_M", v[0], "--at DP_PA", v[1])?;
         let (r, theory) = checker.eval(0.0, v[0], v[1]);
+        if !(r.sigma_vm_pa.is_finite() && r.strain.is_finite() && r.w_over_h.is_finite()) {
+            return Err(
+                Error::numerical("membrane check", format!("--at {at}: the stress is not finite")).into(),
+            );
+        }
         text.push_str(&format!(
             "\noperating point x_L = {:e} m, ΔP_V = {:e} Pa:\n  peak von Mises {:.4e} Pa (chamber {}, r = {:.4e} m{}), peak strain {:.4e}, safety factor {:.3}, max |w|/h {:.3}\n  theory: {}\n",
             v[0], v[1], r.sigma_vm_pa, r.chamber, r.r_m, if r.in_free_membrane { ", free membrane" } else { "" },
@@ -94,6 +100,15 @@ pub fn run(a: MembraneArgs) -> anyhow::Result<()> {
         }
         let cols = read_csv_columns(ts, &names)?;
         let checker = StressChecker::new(&design, &derived)?;
+        for (i, (&x, &p)) in cols[1].iter().zip(&cols[2]).enumerate() {
+            // Data row i is on line i + 2 (after the header) when the file has no comment lines.
+            checker
+                .check_point(names[1], x, names[2], p)
+                .map_err(|e| Error::Parse {
+                    file: format!("{}:{}", ts.display(), i + 2),
+                    message: e.to_string(),
+                })?;
+        }
         let pb = progress(cols[0].len() as u64, "membrane check");
         let (rep, rows) = checker.run(&cols[0], &cols[1], &cols[2], &pb)?;
         pb.finish_and_clear();

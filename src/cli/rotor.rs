@@ -113,7 +113,8 @@ pub struct ReduceArgs {
     #[arg(allow_negative_numbers = true, long, default_value_t = 0.0)]
     ref_speed_hz: f64,
     /// Add the static shapes of the two actuator forces (Q⁻¹J_Lᵀ) to the basis, so the
-    /// reduced model (modes + 2 coordinates) keeps the bearing's static compliance exactly.
+    /// reduced model (modes + 2 coordinates, fewer where a shape already lies in the modes'
+    /// span) keeps the bearing's static compliance exactly.
     #[arg(long)]
     static_correction: bool,
     /// Output: the reduced model in matrix form (TOML); stdout when absent.
@@ -131,19 +132,22 @@ pub fn run(cmd: RotorCmd) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn check_speed(s: f64) -> Result<()> {
-    if s.is_finite() && s >= 0.0 {
+/// A rotor speed flag: 0…[`hydrorotor::limits::MAX_SPEED_HZ`] Hz.
+fn check_speed(flag: &str, s: f64) -> Result<()> {
+    let max = hydrorotor::limits::MAX_SPEED_HZ;
+    if s.is_finite() && (0.0..=max).contains(&s) {
         Ok(())
     } else {
-        Err(Error::invalid(
-            "--speed-hz",
-            format!("{s}: must be finite and >= 0"),
+        Err(Error::out_of_range(
+            flag,
+            s,
+            format!("must be 0…{} Hz", hydrorotor::error::fmt_value(max)),
         ))
     }
 }
 
 fn modal(a: ModalArgs) -> Result<()> {
-    check_speed(a.speed_hz)?;
+    check_speed("--speed-hz", a.speed_hz)?;
     let model = load_rotor(&a.model)?;
     let mut modes = modes_at(&model, hydrorotor::units::Hz(a.speed_hz))?;
     modes.truncate(a.modes);
@@ -321,7 +325,7 @@ fn reduce(a: ReduceArgs) -> Result<()> {
     if let Some(p) = &a.out {
         super::common::out_format("--out", p, &[super::common::OutFormat::Toml])?;
     }
-    check_speed(a.ref_speed_hz)?;
+    check_speed("--ref-speed-hz", a.ref_speed_hz)?;
     let model = load_rotor(&a.model)?;
     let w = hydrorotor::units::Hz(a.ref_speed_hz);
     let red = if a.static_correction {
@@ -336,7 +340,14 @@ fn reduce(a: ReduceArgs) -> Result<()> {
         model.n_dof(),
         a.modes,
         a.ref_speed_hz,
-        if a.static_correction { " + 2 static shapes of the actuator forces" } else { "" },
+        if a.static_correction {
+            format!(
+                " + {} static shape(s) of the actuator forces (Rayleigh–Ritz on the augmented basis)",
+                red.model.n_dof() - a.modes
+            )
+        } else {
+            String::new()
+        },
         freqs.join(", ")
     );
     write_or_stdout(a.out.as_deref(), &(header + &to_matrix_toml(&red.model)?))

@@ -12,7 +12,7 @@ use hydrorotor::system::control::{
 use hydrorotor::system::coupled::{node_outputs, OutputRow};
 use hydrorotor::system::example::{default_rotor_full, default_rotor_two_mode, ExampleRotor};
 use hydrorotor::system::response::{eigenvalues, stability_sweep, unbalance_response};
-use hydrorotor::system::runup::{run_up, RunUpSpec};
+use hydrorotor::system::runup::{run_up_streaming, RunUpSpec};
 use hydrorotor::{Error, Result};
 use std::path::PathBuf;
 
@@ -462,6 +462,16 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
 fn design(a: DesignArgs) -> anyhow::Result<()> {
     super::common::out_format("--out", &a.out, &[super::common::OutFormat::Toml])?;
     super::common::check_verdict_out(a.verdict.as_deref())?;
+    // Every flag is checked before the (long) design; the gain is written only when all succeeded.
+    let check_speeds = super::common::parse_speeds(
+        "--check-speeds-hz",
+        &a.check_speeds_hz,
+        a.check_speeds_hz.contains(':').then_some(a.check_speed_points),
+        "--check-speed-points",
+    )?;
+    if !(a.speed_hz.is_finite() && a.speed_hz >= 0.0 && a.speed_hz <= hydrorotor::limits::MAX_SPEED_HZ) {
+        return Err(Error::out_of_range("--speed-hz", a.speed_hz, "must be 0…1e5 Hz").into());
+    }
     let (ex, act) = load_model(&a.model)?;
     let mut w = match &a.weights {
         Some(p) => DesignWeights::load(p)?,
@@ -511,12 +521,7 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
         c.disk_margin.value,
         m.mimo_disk_margin.value
     );
-    let speeds = super::common::parse_speeds(
-        "--check-speeds-hz",
-        &a.check_speeds_hz,
-        a.check_speeds_hz.contains(':').then_some(a.check_speed_points),
-        "--check-speed-points",
-    )?;
+    let speeds = check_speeds;
     let sweep = stability_sweep(&ex.rotor, &act, Some(&g.gain), &speeds)?;
     let worst =
         sweep.iter().cloned().fold(
@@ -614,13 +619,20 @@ fn stability(a: StabilityArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The library's run-up field names and the flags that set them.
+const RUNUP_FLAGS: &[(&str, &str)] = &[
+    ("start_hz", "--from-hz"),
+    ("end_hz", "--to-hz"),
+    ("duration_s", "--duration-s"),
+    ("samples_per_rev", "--samples-per-rev"),
+    ("voltage_limit_v", "--voltage-limit-v"),
+];
+
 fn runup(a: RunupArgs) -> anyhow::Result<()> {
-    super::common::check_table_out("--out", a.out.as_deref())?;
-    let (ex, act) = load_model(&a.model)?;
-    let gain = load_gain(a.gain.as_ref())?;
-    let extra = match a.node {
-        Some(n) => node_outputs(&ex.rotor, &ex.runner, n)?,
-        None => vec![],
+    use super::common::{in_flags, out_format, OutFormat};
+    let format = match &a.out {
+        Some(p) => out_format("--out", p, &[OutFormat::Csv, OutFormat::Json])?,
+        None => OutFormat::Csv,
     };
     let spec = RunUpSpec {
         start_hz: a.from_hz,
@@ -629,50 +641,129 @@ fn runup(a: RunupArgs) -> anyhow::Result<()> {
         samples_per_rev: a.samples_per_rev,
         voltage_limit_v: a.voltage_limit_v,
         rtol: 1e-6,
+        nonlinear: None,
+    };
+    // The flags first, before any file is read.
+    spec.validate().map_err(|e| in_flags(e, RUNUP_FLAGS))?;
+    let n = (a.duration_s * a.from_hz.max(a.to_hz) * a.samples_per_rev as f64).ceil() as u64 + 2;
+    // A JSON table and a plot need every sample at once; a CSV (file or stdout) is streamed.
+    let keep = format == OutFormat::Json || a.plot.is_some();
+    if keep && n > MAX_KEPT_RUNUP_SAMPLES {
+        return Err(Error::invalid(
+            if a.plot.is_some() { "--plot" } else { "--out" },
+            format!(
+                "a run-up of about {n} samples is held in memory for --plot or a .json --out (at most {MAX_KEPT_RUNUP_SAMPLES}); write it as .csv (or to stdout) without --plot, which streams it, or lower --samples-per-rev/--duration-s"
+            ),
+        )
+        .into());
+    }
+    let (ex, act) = load_model(&a.model)?;
+    let gain = load_gain(a.gain.as_ref())?;
+    let extra = match a.node {
+        Some(n) => node_outputs(&ex.rotor, &ex.runner, n)?,
+        None => vec![],
+    };
+    let spec = RunUpSpec {
         nonlinear: match a.actuator_model.as_str() {
             "nonlinear" => Some(super::simulate::load(a.model.actuator.as_ref(), true)?.1),
             _ => None,
         },
+        ..spec
     };
-    spec.validate()?;
-    let n = (a.duration_s * a.from_hz.max(a.to_hz) * a.samples_per_rev as f64).ceil() as u64 + 2;
     let pb = progress(n, "run-up");
-    let run = run_up(
+    // CSV rows go out as they are computed (an hour-long run-up is not held in memory): to a
+    // temporary file that replaces --out only when the run has succeeded, or to stdout.
+    let mut file = match (&a.out, format) {
+        (Some(p), OutFormat::Csv) => Some(hydrorotor::io::output::StreamedFile::create(p)?),
+        _ => None,
+    };
+    let to_stdout = a.out.is_none();
+    let mut stdout = std::io::stdout().lock();
+    let mut stdout_open = true;
+    let mut kept: Option<CsvTable> = None;
+    let mut line = String::new();
+    let mut header_done = false;
+    let summary = run_up_streaming(
         &ex.rotor,
         &act,
         gain.as_ref().map(|g| &g.gain),
         &extra,
         &spec,
         &pb,
-    )?;
+        &mut |s| {
+            line.clear();
+            let header = || {
+                let mut h = vec!["t_s".to_string(), "speed_hz".to_string()];
+                h.extend(
+                    s.output_names
+                        .iter()
+                        .map(|s| hydrorotor::system::coupled::output_name_with_unit(s)),
+                );
+                h.extend(["u_vx_v".to_string(), "u_vy_v".to_string()]);
+                h
+            };
+            if keep {
+                let t = kept.get_or_insert_with(|| CsvTable::new(&header()));
+                let mut row = vec![s.t_s, s.speed_hz];
+                row.extend(s.outputs);
+                row.extend(s.voltage);
+                t.push(row);
+            }
+            if file.is_none() && !to_stdout {
+                return Ok(());
+            }
+            if !header_done {
+                line.push_str(&header().join(","));
+                line.push('\n');
+                header_done = true;
+            }
+            let mut first = true;
+            for v in [s.t_s, s.speed_hz]
+                .iter()
+                .chain(s.outputs.iter())
+                .chain(s.voltage.iter())
+            {
+                if !first {
+                    line.push(',');
+                }
+                first = false;
+                line.push_str(&hydrorotor::io::csv_table::format_number(*v));
+            }
+            line.push('\n');
+            match &mut file {
+                Some(f) => f.write_all(line.as_bytes()),
+                None => {
+                    use std::io::Write;
+                    // A closed pipe (e.g. `| head`) stops the printing, not the run.
+                    if stdout_open && stdout.write_all(line.as_bytes()).is_err() {
+                        stdout_open = false;
+                    }
+                    Ok(())
+                }
+            }
+        },
+    )
+    .map_err(|e| in_flags(e, RUNUP_FLAGS))?;
     pb.finish_and_clear();
-    let mut header = vec!["t_s".to_string(), "speed_hz".to_string()];
-    header.extend(
-        run.output_names
-            .iter()
-            .map(|s| hydrorotor::system::coupled::output_name_with_unit(s)),
-    );
-    header.extend(["u_vx_v".to_string(), "u_vy_v".to_string()]);
-    let mut t = CsvTable::new(&header);
-    for k in 0..run.t_s.len() {
-        let mut row = vec![run.t_s[k], run.speed_hz[k]];
-        row.extend(&run.outputs[k]);
-        row.extend(run.voltage[k]);
-        t.push(row);
+    {
+        use std::io::Write;
+        let _ = stdout.flush();
     }
-    // Render the plot before writing anything, so that a failure leaves no partial output.
-    let svg = match &a.plot {
-        Some(_) => Some(runup_svg(&t, &a)?),
-        None => None,
-    };
-    super::common::write_table("--out", a.out.as_deref(), &t)?;
-    if let (Some(p), Some(svg)) = (&a.plot, svg) {
-        hydrorotor::io::write_atomic(p, svg.as_bytes())?;
+    if let Some(f) = file {
+        f.finish()?;
+    }
+    if let Some(t) = &kept {
+        if let Some(p) = &a.plot {
+            hydrorotor::io::write_atomic(p, runup_svg(t, &a)?.as_bytes())?;
+        }
+        if let (Some(p), OutFormat::Json) = (&a.out, format) {
+            hydrorotor::io::write_atomic(p, t.to_json_string().as_bytes())?;
+        }
     }
     eprintln!(
         "{} samples, {} solver steps{}",
-        run.t_s.len(),
-        run.steps,
+        summary.samples,
+        summary.steps,
         a.out
             .as_ref()
             .map(|p| format!("; wrote {}", p.display()))
@@ -680,6 +771,10 @@ fn runup(a: RunupArgs) -> anyhow::Result<()> {
     );
     Ok(())
 }
+
+/// Most run-up samples held in memory at once (for `--plot` or a JSON `--out`): about 1 GB with
+/// the node's outputs. A CSV output has no such limit; it is streamed.
+const MAX_KEPT_RUNUP_SAMPLES: u64 = 5_000_000;
 
 /// The run-up plot, from the result table: speed, x_L/y_L, the node's x/y and the voltages.
 fn runup_svg(t: &CsvTable, a: &RunupArgs) -> Result<String> {

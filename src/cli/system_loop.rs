@@ -271,6 +271,18 @@ pub fn margins(a: MarginsArgs) -> anyhow::Result<()> {
 pub fn support(a: SupportArgs) -> anyhow::Result<()> {
     use hydrorotor::plot::support_panels;
     use hydrorotor::system::support::{support_coefficients, support_table};
+    // The frequencies first: a bad --freqs-hz fails before anything is computed or written.
+    let freqs = super::common::parse_speeds(
+        "--freqs-hz",
+        &a.freqs_hz,
+        a.freqs_hz.contains(':').then_some(a.points),
+        "--points",
+    )?;
+    super::common::check_table_out("--out", a.out.as_deref())?;
+    let (lo, hi) = hydrorotor::system::support::FREQ_RANGE_HZ;
+    for &f in &freqs {
+        hydrorotor::error::require_magnitude("--freqs-hz", f, lo, hi)?;
+    }
     let act = load_actuator(a.actuator.as_ref())?;
     let mut gain = load_gain(a.gain.as_ref())?;
     if let (Some(t), Some(f), Some(out)) = (&a.target, a.target_hz, &a.gain_out) {
@@ -302,17 +314,6 @@ pub fn support(a: SupportArgs) -> anyhow::Result<()> {
             out.display()
         );
         gain = Some(sg);
-    }
-    let freqs = super::common::parse_speeds(
-        "--freqs-hz",
-        &a.freqs_hz,
-        a.freqs_hz.contains(':').then_some(a.points),
-        "--points",
-    )?;
-    super::common::check_table_out("--out", a.out.as_deref())?;
-    let (lo, hi) = hydrorotor::system::support::FREQ_RANGE_HZ;
-    for &f in &freqs {
-        hydrorotor::error::require_magnitude("--freqs-hz", f, lo, hi)?;
     }
     for &f in &a.at_hz {
         hydrorotor::error::require_magnitude("--at-hz", f, lo, hi)?;

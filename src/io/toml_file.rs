@@ -14,10 +14,24 @@ pub fn from_toml_str<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T>
         let (file, near) = match e.span() {
             Some(span) => {
                 let start = span.start.min(text.len());
+                // Lines end at `\n` (a CR-only file is one TOML line; quote at most 60 chars).
+                let start = (0..=start).rev().find(|&i| text.is_char_boundary(i)).unwrap_or(0);
                 let line = text[..start].matches('\n').count() + 1;
                 let line_start = text[..start].rfind('\n').map(|i| i + 1).unwrap_or(0);
-                let col = start - line_start + 1;
-                let full_line = text[line_start..].lines().next().unwrap_or("");
+                let col = text[line_start..start].chars().count() + 1;
+                let full_line = text[line_start..].split(['\n', '\r']).next().unwrap_or("");
+                let full_line = if full_line.chars().count() > 60 {
+                    let from = text[line_start..start].chars().count().saturating_sub(20);
+                    let cut: String = full_line.chars().skip(from).take(60).collect();
+                    if from > 0 {
+                        format!("…{cut}…")
+                    } else {
+                        format!("{cut}…")
+                    }
+                } else {
+                    full_line.to_string()
+                };
+                let full_line = full_line.as_str();
                 // Drop a trailing comment so the message stays short.
                 let line_text = full_line
                     .split(" #")

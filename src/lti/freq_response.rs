@@ -426,8 +426,11 @@ pub fn log_space_hz(fmin_hz: f64, fmax_hz: f64, n: usize) -> Result<Vec<f64>> {
             format!("{fmax_hz} Hz must exceed fmin_hz = {fmin_hz} Hz"),
         ));
     }
-    if n < 2 {
-        return Err(Error::invalid("points", format!("{n}: need at least 2 points")));
+    if !(2..=crate::limits::MAX_FREQ_POINTS).contains(&n) {
+        return Err(Error::invalid(
+            "points",
+            format!("{n}: must be 2…{}", crate::limits::MAX_FREQ_POINTS),
+        ));
     }
     let r = (fmax_hz / fmin_hz).ln();
     Ok((0..n)
@@ -572,6 +575,7 @@ pub fn unwrap_deg(phases_deg: &[f64]) -> Vec<f64> {
 /// requested frequency is found by tracking along a dense logarithmic path from `anchor_hz`
 /// (a frequency low enough that the phase is that of the DC gain) through all requested
 /// frequencies in increasing order, so the branch is right even for a sparse or unsorted list.
+/// The path is limited to [`PHASE_PATH_MAX`] points (2 % steps: 1e-9…1e12 Hz takes ~2,500).
 pub fn tracked_phase_deg(
     freqs_hz: &[f64],
     anchor_hz: f64,
@@ -593,10 +597,27 @@ pub fn tracked_phase_deg(
     path.push(last);
     for &k in &order {
         let f = freqs_hz[k];
+        if !(f.is_finite() && f > 0.0) {
+            return Err(Error::out_of_range("frequency", f, "must be finite and > 0 Hz"));
+        }
         if f > last {
-            let steps = ((f / last).ln() / 0.02f64.ln_1p()).ceil() as usize;
+            // ln f − ln last, not ln(f / last): the ratio of 1e308 and 1e-300 overflows.
+            let span = f.ln() - last.ln();
+            let steps_f = (span / 0.02f64.ln_1p()).ceil();
+            if path.len() as f64 + steps_f > PHASE_PATH_MAX as f64 {
+                return Err(Error::invalid(
+                    "frequencies",
+                    format!(
+                        "tracking the phase from {} Hz to {} Hz needs more than {PHASE_PATH_MAX} points; \
+                         use frequencies within 1e-9…1e12 Hz",
+                        crate::error::fmt_value(last),
+                        crate::error::fmt_value(f)
+                    ),
+                ));
+            }
+            let steps = steps_f as usize;
             for s in 1..steps {
-                path.push(last * (f / last).powf(s as f64 / steps as f64));
+                path.push(last * (span * s as f64 / steps as f64).exp());
             }
             path.push(f);
             last = f;
@@ -614,6 +635,9 @@ pub fn tracked_phase_deg(
     }
     Ok(out)
 }
+
+/// Largest number of points on the phase-tracking path of [`tracked_phase_deg`].
+pub const PHASE_PATH_MAX: usize = 4_000_000;
 
 #[cfg(test)]
 mod tests {

@@ -249,7 +249,12 @@ impl RotorFile {
                 file: origin.to_string(),
                 message: format!("{what}: {message}"),
             },
-            other => other,
+            // A singular M or an indefinite model comes from the file's numbers: say which file.
+            Error::Numerical { what, message } => Error::Parse {
+                file: origin.to_string(),
+                message: format!("{what}: {message}"),
+            },
+            other => other.in_file(std::path::Path::new(origin)),
         })
     }
 }

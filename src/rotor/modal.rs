@@ -140,6 +140,14 @@ pub fn modes_at(model: &RotorModel, speed: impl Into<crate::units::RadPerS>) -> 
 
 /// [`modes_at`] with faer's parallelism given explicitly (sweeps over speeds pass `Par::Seq`).
 pub(crate) fn modes_at_par(model: &RotorModel, speed_rad_s: f64, par: faer::Par) -> Result<Vec<Mode>> {
+    crate::limits::check_memory(
+        "rotor modal analysis",
+        crate::limits::dense_eigen_bytes(2 * model.n_dof()),
+        &format!(
+            "the dense eigen-decomposition of {} states is too large; use fewer shaft elements",
+            2 * model.n_dof()
+        ),
+    )?;
     if !speed_rad_s.is_finite() {
         return Err(Error::invalid(
             "speed",

@@ -161,6 +161,42 @@ pub fn integrate(
     opts: &SimOptions,
     progress: &dyn Progress,
 ) -> Result<Trajectory> {
+    check_sample_times(t_out)?;
+    let names = sys.state_names();
+    let mut states = Vec::with_capacity(t_out.len());
+    let stats = integrate_streaming(
+        sys,
+        x0,
+        &|k| t_out[k],
+        t_out.len(),
+        opts,
+        progress,
+        &mut |_t, x| {
+            states.push(x.to_vec());
+            Ok(())
+        },
+    )?;
+    Ok(Trajectory {
+        t_s: t_out.to_vec(),
+        states,
+        state_names: names,
+        stats,
+    })
+}
+
+/// As [`integrate`], with the sample times given as a function `times(k)`, k < `n_times`
+/// (finite, non-decreasing, checked as they are used), and each sample handed to `sink(t, x)`
+/// as soon as it is computed instead of being kept: memory does not grow with the number of
+/// samples (an hour-long run-up streams to disk). An error from `sink` stops the integration.
+pub fn integrate_streaming(
+    sys: &impl OdeSystem,
+    x0: &[f64],
+    times: &dyn Fn(usize) -> f64,
+    n_times: usize,
+    opts: &SimOptions,
+    progress: &dyn Progress,
+    sink: &mut dyn FnMut(f64, &[f64]) -> Result<()>,
+) -> Result<SimStats> {
     let n = sys.dim();
     if x0.len() != n {
         return Err(Error::invalid(
@@ -175,8 +211,16 @@ pub fn integrate(
         ));
     }
     opts.validate(n)?;
-    check_sample_times(t_out)?;
-    let t0 = t_out[0];
+    if n_times < 2 {
+        return Err(Error::invalid("sample times", "need at least two sample times"));
+    }
+    let (t0, t_last) = (times(0), times(n_times - 1));
+    if !(t0.is_finite() && t_last.is_finite() && t_last > t0) {
+        return Err(Error::invalid(
+            "sample times",
+            format!("must be finite with the last after the first: t[0] = {t0}, t[last] = {t_last}"),
+        ));
+    }
     let fd_scale: Vec<f64> = opts.atol.iter().map(|a| a / opts.rtol).collect();
     let x0v = x0.to_vec();
     let build_err = |e: diffsol::DiffsolError| Error::numerical("ODE set-up", e.to_string());
@@ -199,24 +243,26 @@ pub fn integrate(
         .build()
         .map_err(build_err)?;
     problem.ode_options.max_number_timesteps = opts.max_steps;
-    let names = sys.state_names();
     // One driver for every method; the solver types differ, hence the macro.
     macro_rules! run {
         ($solver:expr) => {
-            drive($solver.map_err(build_err)?, n, t_out, opts, progress)?
+            drive(
+                $solver.map_err(build_err)?,
+                n,
+                times,
+                n_times,
+                opts,
+                progress,
+                sink,
+            )?
         };
     }
-    let (states, stats) = match opts.method {
+    let stats = match opts.method {
         Method::Bdf => run!(problem.bdf::<FaerLU<f64>>()),
         Method::Esdirk34 => run!(problem.esdirk34::<FaerLU<f64>>()),
         Method::TrBdf2 => run!(problem.tr_bdf2::<FaerLU<f64>>()),
     };
-    Ok(Trajectory {
-        t_s: t_out.to_vec(),
-        states,
-        state_names: names,
-        stats,
-    })
+    Ok(stats)
 }
 
 /// Forward-difference Jacobian–vector product with a step scaled to the states touched by `v`.
@@ -248,16 +294,18 @@ fn fd_jac_vec(sys: &impl OdeSystem, t: f64, x: &[f64], v: &[f64], out: &mut [f64
 fn drive<'a, Eqn, S>(
     mut solver: S,
     n: usize,
-    t_out: &[f64],
+    times: &dyn Fn(usize) -> f64,
+    n_times: usize,
     opts: &SimOptions,
     progress: &dyn Progress,
-) -> Result<(Vec<Vec<f64>>, SimStats)>
+    sink: &mut dyn FnMut(f64, &[f64]) -> Result<()>,
+) -> Result<SimStats>
 where
     Eqn: OdeEquations<T = f64, V = FaerVec<f64>> + 'a,
     S: OdeSolverMethod<'a, Eqn>,
 {
-    let t0 = t_out[0];
-    let t_end = t_out[t_out.len() - 1];
+    let t0 = times(0);
+    let t_end = times(n_times - 1);
     let fail = |t: f64, msg: String| {
         Error::numerical("ODE integration", format!("step failed at t = {t:e} s: {msg}"))
     };
@@ -267,16 +315,17 @@ where
     };
     let mut stop = next_stop(t0);
     solver.set_stop_time(stop).map_err(|e| fail(t0, e.to_string()))?;
-    let mut states = Vec::with_capacity(t_out.len());
     let x0: Vec<f64> = solver.state().y.clone_as_vec();
     let mut k = 0;
-    while k < t_out.len() && t_out[k] <= t0 {
-        states.push(x0.clone());
+    while k < n_times && times(k) <= t0 {
+        sink(times(k), &x0)?;
         k += 1;
     }
+    let mut row = vec![0.0; n];
+    let mut t_prev = t0;
     progress.inc(k as u64);
     let mut buf = FaerVec::<f64>::zeros(n, *solver.state().y.context());
-    while k < t_out.len() {
+    while k < n_times {
         let reason = solver.step().map_err(|e| fail(solver.state().t, e.to_string()))?;
         let t_cur = solver.state().t;
         if let Some(i) = (0..n).find(|&i| !solver.state().y[i].is_finite()) {
@@ -291,16 +340,26 @@ where
         let at_stop = matches!(reason, OdeSolverStopReason::TstopReached) || (t_cur - stop).abs() <= roundoff;
         let finished = (at_stop && stop >= t_end) || (t_end - t_cur).abs() <= roundoff;
         let mut written = 0u64;
-        while k < t_out.len() && (t_out[k] <= t_cur || finished) {
-            let tk = t_out[k].min(t_cur);
+        while k < n_times && (times(k) <= t_cur || finished) {
+            let t_req = times(k);
+            if !(t_req.is_finite() && t_req >= t_prev) {
+                return Err(Error::invalid(
+                    "sample times",
+                    format!("must be finite and non-decreasing: t[{k}] = {t_req} after {t_prev}"),
+                ));
+            }
+            t_prev = t_req;
+            let tk = t_req.min(t_cur);
             solver
                 .interpolate_inplace(tk, &mut buf)
                 .map_err(|e| fail(tk, e.to_string()))?;
-            let row: Vec<f64> = (0..n).map(|i| buf[i]).collect();
+            for (i, r) in row.iter_mut().enumerate() {
+                *r = buf[i];
+            }
             if row.iter().any(|v| !v.is_finite()) {
                 return Err(fail(tk, "interpolated state is not finite".into()));
             }
-            states.push(row);
+            sink(t_req, &row)?;
             k += 1;
             written += 1;
         }
@@ -313,15 +372,12 @@ where
         }
     }
     let st = solver.get_statistics();
-    Ok((
-        states,
-        SimStats {
-            steps: st.number_of_steps,
-            rejected_steps: st.number_of_error_test_failures,
-            newton_iterations: st.number_of_nonlinear_solver_iterations,
-            newton_failures: st.number_of_nonlinear_solver_fails,
-        },
-    ))
+    Ok(SimStats {
+        steps: st.number_of_steps,
+        rejected_steps: st.number_of_error_test_failures,
+        newton_iterations: st.number_of_nonlinear_solver_iterations,
+        newton_failures: st.number_of_nonlinear_solver_fails,
+    })
 }
 
 #[cfg(test)]

@@ -25,11 +25,19 @@ use crate::actuator::ActuatorParams;
 use crate::error::{require_non_negative, require_positive, Error, Result};
 use crate::progress::Progress;
 use crate::rotor::RotorModel;
-use crate::sim::ode::{integrate, OdeSystem, SimOptions};
+use crate::sim::ode::{OdeSystem, SimOptions};
 use faer::Mat;
 use num_complex::Complex64;
 
 const TAU: f64 = 2.0 * std::f64::consts::PI;
+
+use crate::limits::{MAX_REVOLUTIONS, MAX_SAMPLES, MAX_SPEED_HZ};
+
+/// Most samples per revolution (the forcing is a sinusoid of the rotation: 16 resolve it).
+pub const MAX_SAMPLES_PER_REV: usize = 10_000;
+
+/// Lowest top speed of a run-up, Hz (below, a revolution takes longer than 1000 s).
+pub const MIN_TOP_SPEED_HZ: f64 = 1e-3;
 
 /// Settings of a run-up.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,19 +71,72 @@ impl RunUpSpec {
         if let Some(nl) = &self.nonlinear {
             nl.validate()?;
         }
-        if self.samples_per_rev < 4 {
-            return Err(Error::invalid(
-                "samples_per_rev",
-                format!("{} < 4", self.samples_per_rev),
+        crate::limits::check_count("samples_per_rev", self.samples_per_rev, 4, MAX_SAMPLES_PER_REV)?;
+        for (field, v) in [("start_hz", self.start_hz), ("end_hz", self.end_hz)] {
+            if v > MAX_SPEED_HZ {
+                return Err(Error::out_of_range(
+                    field,
+                    v,
+                    format!("must be 0…{} Hz", crate::error::fmt_value(MAX_SPEED_HZ)),
+                ));
+            }
+        }
+        let hi = self.start_hz.max(self.end_hz);
+        if hi < MIN_TOP_SPEED_HZ {
+            return Err(Error::out_of_range(
+                "end_hz",
+                hi,
+                format!(
+                    "the rotor does not turn: the higher of start_hz and end_hz must be at least {MIN_TOP_SPEED_HZ} Hz"
+                ),
             ));
         }
-        if self.start_hz.max(self.end_hz) <= 0.0 {
+        let revolutions = self.duration_s * hi;
+        if revolutions > MAX_REVOLUTIONS {
+            return Err(Error::out_of_range(
+                "duration_s",
+                self.duration_s,
+                format!(
+                    "{} revolutions at {} Hz; at most {} revolutions (duration_s ≤ {} s at this speed)",
+                    crate::error::fmt_value(revolutions),
+                    crate::error::fmt_value(hi),
+                    crate::error::fmt_value(MAX_REVOLUTIONS),
+                    crate::error::fmt_value(MAX_REVOLUTIONS / hi)
+                ),
+            ));
+        }
+        let samples = self.samples();
+        if samples > MAX_SAMPLES as f64 {
             return Err(Error::invalid(
-                "run-up",
-                "the rotor does not turn (start and end speed 0)",
+                "samples_per_rev",
+                format!(
+                    "{} samples over the run ({} per revolution × {} revolutions); at most {}",
+                    crate::error::fmt_value(samples),
+                    self.samples_per_rev,
+                    crate::error::fmt_value(revolutions),
+                    crate::error::fmt_value(MAX_SAMPLES as f64)
+                ),
             ));
         }
         Ok(())
+    }
+
+    /// Number of output samples (the last one at `duration_s`).
+    fn samples(&self) -> f64 {
+        (self.duration_s * self.start_hz.max(self.end_hz) * self.samples_per_rev as f64)
+            .ceil()
+            .max(2.0)
+            + 1.0
+    }
+
+    /// Speeds of the A(Ω) table: one per 2 Hz over the run's speed range.
+    fn grid_len(&self) -> usize {
+        let (lo, hi) = (self.start_hz.min(self.end_hz), self.start_hz.max(self.end_hz));
+        if hi > lo {
+            ((hi - lo) / 2.0).ceil() as usize + 1
+        } else {
+            1
+        }
     }
 
     /// Speed at time t, rad/s.
@@ -105,6 +166,32 @@ pub struct RunUp {
     pub output_names: Vec<String>,
     /// Valve voltages [U_Vx, U_Vy] at each sample, V.
     pub voltage: Vec<[f64; 2]>,
+    /// Accepted solver steps.
+    pub steps: usize,
+}
+
+/// One sample of a streamed run-up ([`run_up_streaming`]).
+#[derive(Debug, Clone, Copy)]
+pub struct RunUpSample<'a> {
+    /// Time, s.
+    pub t_s: f64,
+    /// Speed, Hz.
+    pub speed_hz: f64,
+    /// Outputs, in the order of `output_names`.
+    pub outputs: &'a [f64],
+    /// Output names (the same at every sample).
+    pub output_names: &'a [String],
+    /// Valve voltages [U_Vx, U_Vy], V.
+    pub voltage: [f64; 2],
+}
+
+/// What a streamed run-up reports besides its samples.
+#[derive(Debug, Clone)]
+pub struct RunUpSummary {
+    /// Output names.
+    pub output_names: Vec<String>,
+    /// Samples handed to the sink.
+    pub samples: usize,
     /// Accepted solver steps.
     pub steps: usize,
 }
@@ -248,8 +335,9 @@ impl OdeSystem for NonlinearRunUpOde<'_> {
     }
 }
 
-/// Simulate a run-up (module docs). `extra` outputs are recorded beside the measured ones.
-/// `progress` receives one increment per sample.
+/// Simulate a run-up (module docs) and keep every sample. `extra` outputs are recorded beside
+/// the measured ones. `progress` receives one increment per sample. For long runs use
+/// [`run_up_streaming`], which holds no samples.
 pub fn run_up(
     rotor: &RotorModel,
     actuator: &ActuatorParams,
@@ -259,27 +347,77 @@ pub fn run_up(
     progress: &dyn Progress,
 ) -> Result<RunUp> {
     spec.validate()?;
+    // The kept samples: time, speed, outputs, voltages (~8 bytes each, outputs ~10).
+    crate::limits::check_memory(
+        "run-up samples",
+        spec.samples() * 8.0 * (4.0 + 10.0 + extra.len() as f64),
+        "shorten duration_s or lower samples_per_rev, or stream the run (run_up_streaming)",
+    )?;
+    let mut run = RunUp {
+        t_s: Vec::new(),
+        speed_hz: Vec::new(),
+        outputs: Vec::new(),
+        output_names: Vec::new(),
+        voltage: Vec::new(),
+        steps: 0,
+    };
+    let summary = run_up_streaming(rotor, actuator, gain, extra, spec, progress, &mut |s| {
+        run.t_s.push(s.t_s);
+        run.speed_hz.push(s.speed_hz);
+        run.outputs.push(s.outputs.to_vec());
+        run.voltage.push(s.voltage);
+        Ok(())
+    })?;
+    run.output_names = summary.output_names;
+    run.steps = summary.steps;
+    Ok(run)
+}
+
+/// Simulate a run-up (module docs), handing each sample to `sink` as soon as it is computed:
+/// memory does not grow with the duration. An error from `sink` (a full disk) stops the run.
+pub fn run_up_streaming(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    gain: Option<&Mat<f64>>,
+    extra: &[OutputRow],
+    spec: &RunUpSpec,
+    progress: &dyn Progress,
+    sink: &mut dyn FnMut(&RunUpSample) -> Result<()>,
+) -> Result<RunUpSummary> {
+    spec.validate()?;
     if let Some(k) = gain {
         super::coupled::check_gain_shape(k)?;
     }
     let (lo, hi) = (spec.start_hz.min(spec.end_hz), spec.start_hz.max(spec.end_hz));
-    let n_grid = if hi > lo {
-        ((hi - lo) / 2.0).ceil() as usize + 1
-    } else {
-        1
-    };
+    let n_grid = spec.grid_len();
+    // The A(Ω) table: one dense n × n matrix per grid speed (n = 2f + 6 coupled states).
+    let n_states = 2 * rotor.n_dof() + 6;
+    crate::limits::check_memory(
+        "run-up speed table",
+        crate::limits::dense_matrices_bytes(n_states, n_grid + 4),
+        "narrow the speed range or use a smaller rotor model",
+    )?;
     let speeds: Vec<f64> = (0..n_grid)
         .map(|i| TAU * (lo + (hi - lo) * i as f64 / (n_grid.max(2) - 1) as f64))
         .collect();
-    let systems: Vec<CoupledSystem> = speeds
-        .iter()
-        .map(|&w| CoupledSystem::new(rotor, actuator, crate::units::RadPerS(w), extra))
-        .collect::<Result<_>>()?;
-    let first = &systems[0];
+    // Keep only A(Ω) of each grid speed, and the first and last systems whole.
+    let mut a_open = Vec::with_capacity(n_grid);
+    let (mut first, mut last) = (None, None);
+    for (i, &w) in speeds.iter().enumerate() {
+        let cs = CoupledSystem::new(rotor, actuator, crate::units::RadPerS(w), extra)?;
+        a_open.push(cs.plant.a.clone());
+        if i == 0 {
+            first = Some(cs);
+        } else if i + 1 == n_grid {
+            last = Some(cs);
+        }
+    }
+    let first = first.ok_or_else(|| Error::invalid("run-up", "empty speed table"))?;
+    let first = &first;
     let n = first.layout.n();
     let ode = RunUpOde {
         speeds: speeds.clone(),
-        a_open: systems.iter().map(|s| s.plant.a.clone()).collect(),
+        a_open,
         b: first.plant.b.clone(),
         cy: first.plant.c.subrows(0, Measured::COUNT).to_owned(),
         gain: gain.cloned(),
@@ -295,21 +433,45 @@ pub fn run_up(
         },
     };
     // Absolute tolerances from the steady response at the highest speed (each state's scale).
-    let cs_hi = systems.last().unwrap_or(first);
+    let cs_hi = last.as_ref().unwrap_or(first);
     let atol: Vec<f64> = state_scales(cs_hi, gain, rotor.unbalance())?
         .iter()
         .map(|s| s * spec.rtol)
         .collect();
     let mut opts = SimOptions::new(spec.rtol, atol);
-    let n_samples = ((spec.duration_s * hi * spec.samples_per_rev as f64).ceil() as usize).max(2) + 1;
+    let n_samples = spec.samples() as usize;
     // At most 1/8 revolution per step (the forcing is periodic).
     opts.max_step_s = Some(0.125 / hi);
     opts.max_steps = 200 * n_samples + 100_000;
-    let t_out: Vec<f64> = (0..n_samples)
-        .map(|i| spec.duration_s * i as f64 / (n_samples - 1) as f64)
-        .collect();
-    let traj = match &spec.nonlinear {
-        None => integrate(&ode, &vec![0.0; n], &t_out, &opts, progress)?,
+    let duration = spec.duration_s;
+    let times = move |i: usize| duration * i as f64 / (n_samples - 1) as f64;
+    let c = first.plant.c.clone();
+    let output_names = first.plant.output_names.clone();
+    let mut y = vec![0.0; c.nrows()];
+    let mut count = 0usize;
+    let mut emit = |t: f64, z: &[f64]| -> Result<()> {
+        for (r, yr) in y.iter_mut().enumerate() {
+            *yr = (0..n).map(|j| c[(r, j)] * z[j]).sum();
+        }
+        count += 1;
+        sink(&RunUpSample {
+            t_s: t,
+            speed_hz: spec.speed_rad_s(t) / TAU,
+            outputs: &y,
+            output_names: &output_names,
+            voltage: ode.voltage(&z[..n]),
+        })
+    };
+    let stats = match &spec.nonlinear {
+        None => crate::sim::ode::integrate_streaming(
+            &ode,
+            &vec![0.0; n],
+            &times,
+            n_samples,
+            &opts,
+            progress,
+            &mut emit,
+        )?,
         Some(nl) => {
             let still = crate::sim::signal::Signal::Step { amplitude: 0.0 };
             let chambers = NonlinearActuator::new(*actuator, *nl, &still)?;
@@ -321,43 +483,21 @@ pub fn run_up(
                 f: first.layout.f,
                 chambers,
             };
-            let mut tr = integrate(&ode_nl, &vec![0.0; n + 2], &t_out, &opts, progress)?;
-            for x in &mut tr.states {
-                x.truncate(n);
-            }
-            tr
+            crate::sim::ode::integrate_streaming(
+                &ode_nl,
+                &vec![0.0; n + 2],
+                &times,
+                n_samples,
+                &opts,
+                progress,
+                &mut emit,
+            )?
         }
     };
-    finish(first, spec, t_out, traj, &ode)
-}
-
-/// Outputs and voltages along a run-up trajectory of the coupled state z.
-fn finish(
-    first: &CoupledSystem,
-    spec: &RunUpSpec,
-    t_out: Vec<f64>,
-    traj: crate::sim::ode::Trajectory,
-    ode: &RunUpOde,
-) -> Result<RunUp> {
-    let n = first.layout.n();
-    let c = &first.plant.c;
-    let outputs: Vec<Vec<f64>> = traj
-        .states
-        .iter()
-        .map(|x| {
-            (0..c.nrows())
-                .map(|r| (0..n).map(|j| c[(r, j)] * x[j]).sum())
-                .collect()
-        })
-        .collect();
-    let voltage = traj.states.iter().map(|x| ode.voltage(x)).collect();
-    Ok(RunUp {
-        speed_hz: t_out.iter().map(|&t| spec.speed_rad_s(t) / TAU).collect(),
-        t_s: t_out,
-        outputs,
+    Ok(RunUpSummary {
         output_names: first.plant.output_names.clone(),
-        voltage,
-        steps: traj.stats.steps,
+        samples: count,
+        steps: stats.steps,
     })
 }
 

@@ -212,6 +212,36 @@ impl StressChecker {
         pk.theory = Theory::LargeDeflectionRoark.max_with(pk.theory);
     }
 
+    /// Largest |x_L| (m) and |ΔP_V| (Pa) the check accepts: 100 membrane thicknesses and 100
+    /// supply pressures. Beyond them no plate theory applies (the large-deflection relations
+    /// hold to a few thicknesses) and the stresses overflow or cancel to nonsense (x = 1e308
+    /// gave a von Mises stress of 0 Pa).
+    pub fn input_limits(&self) -> (f64, f64) {
+        (100.0 * self.h_attached_m, 100.0 * 2.0 * self.p0_pa)
+    }
+
+    /// Check an operating point against [`Self::input_limits`]; the error names `x_field` or
+    /// `dp_field`.
+    pub fn check_point(&self, x_field: &str, x_m: f64, dp_field: &str, dp_pa: f64) -> Result<()> {
+        let (x_max, dp_max) = self.input_limits();
+        let fmt = crate::error::fmt_value;
+        if !(x_m.is_finite() && x_m.abs() <= x_max) {
+            return Err(Error::out_of_range(
+                x_field,
+                x_m,
+                format!("|x_L| must be ≤ {} m (100 membrane thicknesses)", fmt(x_max)),
+            ));
+        }
+        if !(dp_pa.is_finite() && dp_pa.abs() <= dp_max) {
+            return Err(Error::out_of_range(
+                dp_field,
+                dp_pa,
+                format!("|ΔP_V| must be ≤ {} Pa (100 × the supply pressure)", fmt(dp_max)),
+            ));
+        }
+        Ok(())
+    }
+
     /// Evaluate one operating point: bearing displacement x_L (m), chamber pressure
     /// difference ΔP_V (Pa), at time `t_s`.
     pub fn eval(&self, t_s: f64, x_m: f64, dp_pa: f64) -> (SampleResult, Theory) {
@@ -294,10 +324,21 @@ impl StressChecker {
         let mut rows = Vec::with_capacity(t_s.len());
         let mut theory = Theory::SmallDeflection;
         for (i, ((&t, &x), &p)) in t_s.iter().zip(x_m).zip(dp_pa).enumerate() {
-            if !(t.is_finite() && x.is_finite() && p.is_finite()) {
-                return Err(Error::invalid("time series", format!("sample {i} is not finite")));
+            if !t.is_finite() {
+                return Err(Error::invalid(
+                    "time series",
+                    format!("sample {i}: time is not finite"),
+                ));
             }
+            self.check_point("x_m", x, "p_pa", p)
+                .map_err(|e| Error::invalid("time series", format!("sample {i}: {e}")))?;
             let (r, th) = self.eval(t, x, p);
+            if !(r.sigma_vm_pa.is_finite() && r.strain.is_finite() && r.w_over_h.is_finite()) {
+                return Err(Error::numerical(
+                    "membrane check",
+                    format!("sample {i} (x_L = {x:e} m, ΔP_V = {p:e} Pa) gives a non-finite stress"),
+                ));
+            }
             theory = th.max_with(theory);
             rows.push(r);
             if i % 1024 == 1023 {

@@ -21,7 +21,7 @@
 
 use super::plate::{Attachment, AttachmentKind, Plate, PlateSolution};
 use crate::actuator::ActuatorParams;
-use crate::error::{require_in_range, require_positive, Error, Result};
+use crate::error::{require_in_range, require_magnitude, Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -196,12 +196,14 @@ impl MembraneDesign {
             count("free_membrane.per_chamber", f.per_chamber)?;
         }
         let m = &self.material;
-        require_positive("material.permitted_stress_pa", m.permitted_stress_pa)?;
+        // Plausible magnitudes in SI units: outside them a value is a unit error (a supply of
+        // 1e308 Pa made every stress overflow to a printed 0 Pa).
+        require_magnitude("material.permitted_stress_pa", m.permitted_stress_pa, 1e3, 1e12)?;
         require_in_range("material.permitted_strain", m.permitted_strain, 0.0, 0.5)?;
         let c = &self.chamber;
-        require_positive("chamber.oil_volume_m3", c.oil_volume_m3)?;
-        require_positive("chamber.bulk_modulus_pa", c.bulk_modulus_pa)?;
-        require_positive("chamber.supply_pressure_pa", c.supply_pressure_pa)?;
+        require_magnitude("chamber.oil_volume_m3", c.oil_volume_m3, 1e-12, 1.0)?;
+        require_magnitude("chamber.bulk_modulus_pa", c.bulk_modulus_pa, 1e5, 1e12)?;
+        require_magnitude("chamber.supply_pressure_pa", c.supply_pressure_pa, 1e3, 1e9)?;
         if let Some(air) = &c.air {
             if !(air.volume_fraction.is_finite() && (0.0..1.0).contains(&air.volume_fraction)) {
                 return Err(Error::out_of_range(

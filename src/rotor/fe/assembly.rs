@@ -42,6 +42,7 @@
 //! ```
 
 use super::element::{Disk, Material, ShaftElement};
+use crate::error::fmt_value;
 use crate::error::{Error, Result};
 use crate::rotor::model::{RotorModel, SpeedTerm};
 use faer::Mat;
@@ -199,22 +200,33 @@ pub struct UnbalanceSpec {
     pub phase_deg: f64,
 }
 
+/// Largest magnitude of any number in an FE rotor file, SI units (stiff bearings are ~1e10
+/// N/m, steel 2e11 Pa): above it a value is a unit error, and the assembled matrices lose
+/// every other entry to rounding (a bearing k_yy = 1e308 made M look singular).
+const MAX_MAGNITUDE: f64 = 1e15;
+
 fn positive(item: &str, field: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v > 0.0 {
+    if v.is_finite() && v > 0.0 && v <= MAX_MAGNITUDE {
         Ok(v)
     } else {
         Err(Error::invalid(
             item,
-            format!("`{field}` = {v} must be finite and > 0"),
+            format!("`{field}` = {} must be > 0 and ≤ 1e15 (SI units)", fmt_value(v)),
         ))
     }
 }
 
 fn finite(item: &str, field: &str, v: f64) -> Result<f64> {
-    if v.is_finite() {
+    if v.is_finite() && v.abs() <= MAX_MAGNITUDE {
         Ok(v)
     } else {
-        Err(Error::invalid(item, format!("`{field}` = {v} must be finite")))
+        Err(Error::invalid(
+            item,
+            format!(
+                "`{field}` = {} must be finite with |value| ≤ 1e15 (SI units)",
+                fmt_value(v)
+            ),
+        ))
     }
 }
 
@@ -276,8 +288,16 @@ impl FeRotorSpec {
                 ));
             }
             let count = s.count.unwrap_or(1);
-            if count == 0 {
-                return Err(Error::invalid(&item, "`count` = 0: must be at least 1"));
+            let max = crate::limits::MAX_SHAFT_ELEMENTS;
+            if count == 0 || count > max - out.len() {
+                return Err(Error::invalid(
+                    &item,
+                    format!(
+                        "`count` = {count}: must be 1…{} (at most {max} shaft elements in all; {} before this one)",
+                        max - out.len(),
+                        out.len()
+                    ),
+                ));
             }
             let el = ShaftElement {
                 length_m,
@@ -361,6 +381,15 @@ impl FeRotorSpec {
                 ))
             }
         };
+        // M, K, G, D dense (f × f each), plus the bearing terms and the validation copies.
+        crate::limits::check_memory(
+            "rotor model",
+            crate::limits::dense_matrices_bytes(f, 6),
+            &format!(
+                "{} shaft elements give {f} coordinates; use fewer (`count`)",
+                elements.len()
+            ),
+        )?;
         let mut mass = Mat::<f64>::zeros(f, f);
         let mut stiffness = Mat::<f64>::zeros(f, f);
         let mut gyroscopic = Mat::<f64>::zeros(f, f);
@@ -465,12 +494,12 @@ impl FeRotorSpec {
 }
 
 fn non_negative(item: &str, field: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v >= 0.0 {
+    if v.is_finite() && (0.0..=MAX_MAGNITUDE).contains(&v) {
         Ok(v)
     } else {
         Err(Error::invalid(
             item,
-            format!("`{field}` = {v} must be finite and >= 0"),
+            format!("`{field}` = {} must be 0…1e15 (SI units)", fmt_value(v)),
         ))
     }
 }
@@ -509,9 +538,18 @@ fn bearing_table(item: &str, b: &BearingSpec) -> Result<BearingTable> {
                 || !s.iter().all(|v| v.is_finite() && *v >= 0.0)
                 || !s.windows(2).all(|w| w[1] > w[0])
             {
+                let bad = s
+                    .iter()
+                    .enumerate()
+                    .find(|(i, v)| !(v.is_finite() && **v >= 0.0) || (*i > 0 && **v <= s[i - 1]))
+                    .map(|(i, v)| format!(" (entry {i} = {})", fmt_value(*v)))
+                    .unwrap_or_default();
                 return Err(Error::invalid(
                     item,
-                    format!("`speeds_hz` = {s:?} must be non-empty, finite, >= 0 and strictly increasing"),
+                    format!(
+                        "`speeds_hz` ({} entries) must be non-empty, finite, >= 0 and strictly increasing{bad}",
+                        s.len()
+                    ),
                 ));
             }
             s.len()

@@ -1,0 +1,36 @@
+// The bodies of the fuzz targets, shared with the stable harness test
+// (tests/fuzz_readers.rs includes this file), so they keep compiling in the normal suite.
+// Each reader must return Ok or Err for any bytes — never panic — and an error message must be
+// one line of bounded length.
+
+/// Every TOML reader of the project on `data` (as UTF-8, lossy).
+pub fn toml_readers(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    let origin = "<fuzz>";
+    let check = |r: Result<(), hydrorotor::Error>| {
+        if let Err(e) = r {
+            let m = e.to_string();
+            assert!(!m.contains('\n'), "multi-line message: {m:?}");
+        }
+    };
+    check(hydrorotor::actuator::ActuatorParams::from_toml_str(&text, origin).map(|_| ()));
+    check(hydrorotor::actuator::nonlinear::SimFile::from_toml_str(&text, origin).map(|_| ()));
+    check(hydrorotor::actuator::membrane::MembraneDesign::from_toml_str(&text, origin).map(|_| ()));
+    check(hydrorotor::rotor::file::rotor_from_toml_str(&text, origin).map(|_| ()));
+}
+
+/// The CSV reader on `data`, asking for two columns.
+pub fn csv_reader(data: &[u8]) {
+    let text = String::from_utf8_lossy(data);
+    match hydrorotor::io::csv_table::parse_csv_columns(&text, "<fuzz>", &["t_s", "x_m"]) {
+        Ok(cols) => {
+            assert_eq!(cols.len(), 2);
+            assert_eq!(cols[0].len(), cols[1].len());
+            assert!(cols.iter().flatten().all(|v| v.is_finite()));
+        }
+        Err(e) => {
+            let m = e.to_string();
+            assert!(!m.contains('\n'), "multi-line message: {m:?}");
+        }
+    }
+}
