@@ -215,7 +215,9 @@ fn prepare() -> Inputs {
         "--out",
         &p("gain.toml"),
         "--check-speeds-hz",
-        "10:20:2",
+        "10:20",
+        "--check-speed-points",
+        "2",
     ]);
     let mut texts = BTreeMap::new();
     for (key, path) in [
@@ -252,18 +254,18 @@ const TEMPLATES: &[&str] = &[
     "membrane --design {IN:membrane} --check {IN:sim_csv} --csv {OUT:m.csv}",
     "rotor modal --model {IN:rotor_matrix} --speed-hz {X:50} --modes {N:8}",
     "rotor modal --model {IN:rotor_fe} --speed-hz {X:50} --json",
-    "rotor campbell --model {IN:rotor_fe} --speeds-hz 0:{X:100}:{N:3} --out {OUT:r.csv}",
-    "rotor unbalance --model {IN:rotor_fe} --node {N:2} --speeds-hz 1:{X:100}:{N:5} --out {OUT:r.csv} --plot {OUT:r.svg}",
+    "rotor campbell --model {IN:rotor_fe} --speeds-hz 0:{X:100} --speed-points {N:3} --out {OUT:r.csv}",
+    "rotor unbalance --model {IN:rotor_fe} --node {N:2} --speeds-hz 1:{X:100} --speed-points {N:5} --out {OUT:r.csv} --plot {OUT:r.svg}",
     "rotor reduce --model {IN:rotor_matrix} --modes {N:2} --ref-speed-hz {X:0} --static-correction --out {OUT:r.toml}",
     "identify --frf {IN:frf_csv} --starts {N:1} --out {OUT:i.toml} --report {OUT:i.json}",
     "identify --data {IN:sim_csv} --starts 1 --out {OUT:i.toml} --frf-out {OUT:i.csv}",
     "system modal --speed-hz {X:100} --gain {IN:gain} --out {OUT:y.csv}",
-    "system unbalance --gain {IN:gain} --speeds-hz 1:{X:200}:{N:5} --node 2 --out {OUT:y.csv}",
-    "system stability --gain {IN:gain} --speeds-hz 1:{X:200}:{N:4} --out {OUT:y.csv} --modes-out {OUT:y2.csv}",
+    "system unbalance --gain {IN:gain} --speeds-hz 1:{X:200} --speed-points {N:5} --node 2 --out {OUT:y.csv}",
+    "system stability --gain {IN:gain} --speeds-hz 1:{X:200} --speed-points {N:4} --out {OUT:y.csv} --modes-out {OUT:y2.csv}",
     "system runup --gain {IN:gain} --from-hz {X:0} --to-hz {X:20} --duration-s {X:0.02} --samples-per-rev {N:8} --actuator-model linear --out {OUT:y.csv}",
     "system export --gain {IN:gain} --sample-rate-hz {X:1000} --out {OUT:y.json}",
     "system ss --speed-hz {X:100} --gain {IN:gain} --out {OUT:y.json}",
-    "system support --gain {IN:gain} --freqs-hz 1:{X:500}:{N:5} --out {OUT:y.csv}",
+    "system support --gain {IN:gain} --freqs-hz 1:{X:500} --points {N:5} --out {OUT:y.csv}",
     "system margins --gain {IN:gain} --speed-hz {X:100} --points {N:50}",
 ];
 

@@ -78,13 +78,12 @@ fn unchanged(p: &Path) {
         "{} was changed by a failing run",
         p.display()
     );
-    // No temporary file of ours left beside it.
+    // No temporary file of its own left beside it (`.NAME.tmp-PID`; other tests' runs write
+    // into the same folder at the same time, so only this target's name is looked for).
+    let prefix = format!(".{name}.tmp-");
     for e in std::fs::read_dir(p.parent().unwrap()).unwrap().flatten() {
         let n = e.file_name().to_string_lossy().to_string();
-        assert!(
-            !(n.starts_with('.') && n.contains(".tmp-")),
-            "temporary file {n} left behind"
-        );
+        assert!(!n.starts_with(&prefix), "temporary file {n} left behind");
     }
 }
 
@@ -92,15 +91,21 @@ fn s(p: &Path) -> String {
     p.display().to_string()
 }
 
+/// The designed gain, made once for every test (a lock, so no test sees another's temporary
+/// file in the shared folder).
 fn gain_file() -> PathBuf {
-    let g = dir().join("design-gain.toml");
-    if !g.exists() {
-        let tmp = dir().join(format!("design-gain-{:?}.toml", std::thread::current().id()));
-        let out = run(&["system", "design", "--out", &s(&tmp)], 120);
+    static GAIN: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    GAIN.get_or_init(|| {
+        // Its own folder: the tests that look for stray temporary files in dir() must not see
+        // the design's while it runs.
+        let d = dir().join("gain");
+        std::fs::create_dir_all(&d).unwrap();
+        let g = d.join("design-gain.toml");
+        let out = run(&["system", "design", "--out", &s(&g)], 120);
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        let _ = std::fs::rename(&tmp, &g);
-    }
-    g
+        g
+    })
+    .clone()
 }
 
 // 1. Run-up speed grid: panics and allocation failures.
@@ -140,7 +145,7 @@ fn class01_runup_speed_grid() {
             "--out",
             &s(&o),
         ],
-        &["--from-hz", "1e5"],
+        &["--from-hz", "100000"],
     );
     unchanged(&o);
 }
@@ -248,13 +253,21 @@ fn class06_fe_count() {
         let f = dir().join(name);
         std::fs::write(&f, regex_free_replace(&text, "count", n)).unwrap();
         refused(
+            &["rotor", "modal", "--model", &s(&f), "--speed-hz", "0"],
+            &[name, "count", "100000"],
+        );
+        refused(
             &[
                 "rotor",
-                "modal",
+                "unbalance",
                 "--model",
                 &s(&f),
-                "--speed-hz",
-                "0",
+                "--node",
+                "1",
+                "--speeds-hz",
+                "0:10",
+                "--speed-points",
+                "3",
                 "--out",
                 &s(&o),
             ],
@@ -282,6 +295,7 @@ fn class07_hangs() {
         ],
         &["--starts", "1000"],
     );
+    let o2 = sentinel("c7.csv");
     refused(
         &[
             "system",
@@ -291,11 +305,12 @@ fn class07_hangs() {
             "--duration-s",
             "1e5",
             "--out",
-            &s(&o),
+            &s(&o2),
         ],
         &["--duration-s", "revolutions"],
     );
     unchanged(&o);
+    unchanged(&o2);
 }
 
 // 8. Silent nonsense in the membrane check.
@@ -494,10 +509,10 @@ fn class11_messages() {
     assert!(!e.contains("max_step_s"), "{e}");
     let text = std::fs::read_to_string(&m).unwrap();
     let f = dir().join("c11-bearing.toml");
-    std::fs::write(&f, regex_free_replace(&text, "k_yy_n_m", "1e308")).unwrap();
+    std::fs::write(&f, regex_free_replace(&text, "kyy_n_per_m", "1e308")).unwrap();
     refused(
         &["rotor", "modal", "--model", &s(&f), "--speed-hz", "0"],
-        &["c11-bearing.toml", "k_yy_n_m", "1e15"],
+        &["c11-bearing.toml", "kyy_n_per_m", "1e15"],
     );
     let long = format!("1{}", "0".repeat(308));
     let e = refused(&["actuator", "bode", "--freqs-hz", &long], &["--freqs-hz"]);
@@ -510,8 +525,11 @@ fn class11_messages() {
     // A 100 000-element speed table is named by its length, not printed.
     let big: Vec<String> = (0..100_000).rev().map(|i| i.to_string()).collect();
     let spec = text.replacen(
-        "k_xx_n_m = 1e6\nk_yy_n_m = 1e6",
-        &format!("speeds_hz = [{}]\nk_xx_n_m = 1e6\nk_yy_n_m = 1e6", big.join(",")),
+        "kxx_n_per_m = 1e6\nkyy_n_per_m = 1e6",
+        &format!(
+            "speeds_hz = [{}]\nkxx_n_per_m = 1e6\nkyy_n_per_m = 1e6",
+            big.join(",")
+        ),
         1,
     );
     assert!(spec.len() > 100_000);

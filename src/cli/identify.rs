@@ -257,15 +257,28 @@ fn print_summary(res: &FitResult) {
         "{:<18} {:>13} {:>13} {:>9} {:>27}",
         "parameter", "start", "estimate", "± rel.", "95 % interval"
     );
+    let mut unbounded = Vec::new();
     for e in &res.estimates {
+        // A standard error without bound (a parameter the record does not determine) is said
+        // in words, not printed as `inf`.
+        let (rel, ci) = if e.rel_std_error.is_finite() && e.ci95.iter().all(|v| v.is_finite()) {
+            (
+                format!("{:>8.3}%", 100.0 * e.rel_std_error),
+                format!("[{:.5e}, {:.5e}]", e.ci95[0], e.ci95[1]),
+            )
+        } else {
+            unbounded.push(e.name.as_str());
+            (format!("{:>9}", "unbounded"), "not determined".to_string())
+        };
         println!(
-            "{:<18} {:>13.5e} {:>13.5e} {:>8.3}% [{:.5e}, {:.5e}]",
-            e.name,
-            e.start,
-            e.estimate,
-            100.0 * e.rel_std_error,
-            e.ci95[0],
-            e.ci95[1]
+            "{:<18} {:>13.5e} {:>13.5e} {rel} {ci}",
+            e.name, e.start, e.estimate
+        );
+    }
+    if !unbounded.is_empty() {
+        eprintln!(
+            "warning: the record does not determine {} (unbounded standard error): do not use these estimates",
+            unbounded.join(", ")
         );
     }
     println!(

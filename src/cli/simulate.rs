@@ -105,10 +105,13 @@ pub struct SimulateArgs {
 ///
 /// `nonlinear_model` says whether the values drive the model (the nonlinear valve and chambers)
 /// or only the validity limits of a linear run; the note on stderr says which.
+///
+/// The note is returned, not printed: the caller prints it once the run has succeeded, so that
+/// a refusal stays one line.
 pub(super) fn load(
     path: Option<&PathBuf>,
     nonlinear_model: bool,
-) -> hydrorotor::Result<(ActuatorParams, NonlinearParams)> {
+) -> hydrorotor::Result<(ActuatorParams, NonlinearParams, Option<String>)> {
     let file = match path {
         Some(p) => SimFile::load(p)?,
         None => SimFile {
@@ -116,17 +119,18 @@ pub(super) fn load(
             nonlinear: None,
         },
     };
+    let mut note = None;
     let nl = file.nonlinear.unwrap_or_else(|| {
         let d = NonlinearParams::assumed_defaults();
         if !nonlinear_model {
-            eprintln!(
+            note = Some(format!(
                 "note: no [nonlinear] table: the validity monitor's limits assume supply_pressure_diff_pa = {:e}, \
                  return_pressure_pa = {:e}, nominal_voltage_v = {}, cavitation_pressure_pa = {:e}",
                 d.supply_pressure_diff_pa, d.return_pressure_pa, d.nominal_voltage_v, d.cavitation_pressure_pa
-            );
+            ));
             return d;
         }
-        eprintln!(
+        note = Some(format!(
             "note: no [nonlinear] table: using ASSUMED values, not from the paper: \
              supply_pressure_diff_pa = {:e}, return_pressure_pa = {:e}, nominal_voltage_v = {}, \
              laminar_transition_pa = {:e}, cavitation_pressure_pa = {:e}, pressure_bound_band_pa = {:e}",
@@ -136,17 +140,36 @@ pub(super) fn load(
             d.laminar_transition_pa,
             d.cavitation_pressure_pa,
             d.pressure_bound_band_pa
-        );
+        ));
         d
     });
-    Ok((file.actuator, nl))
+    Ok((file.actuator, nl, note))
 }
 
 fn need(v: Option<f64>, flag: &str, input: &str) -> hydrorotor::Result<f64> {
     v.ok_or_else(|| Error::invalid(flag, format!("required for --input {input}")))
 }
 
+/// Highest input frequency (sine, chirp ends, noise band), Hz: three decades above the servo
+/// valve's bandwidth; beyond it the integrator only resolves the input (minutes of work).
+const MAX_INPUT_FREQ_HZ: f64 = 1e6;
+
 fn build_signal(a: &SimulateArgs, amplitude: f64, duration_s: f64) -> hydrorotor::Result<Signal> {
+    for (flag, f) in [
+        ("--freq-hz", a.freq_hz),
+        ("--f0-hz", a.f0_hz),
+        ("--f1-hz", a.f1_hz),
+    ] {
+        if let Some(f) = f {
+            if f.abs() > MAX_INPUT_FREQ_HZ {
+                return Err(Error::out_of_range(
+                    flag,
+                    f,
+                    format!("must be within ±{MAX_INPUT_FREQ_HZ:e} Hz"),
+                ));
+            }
+        }
+    }
     Ok(match &a.input {
         InputKind::Step => Signal::step(amplitude)?,
         InputKind::Sine => Signal::sine(amplitude, need(a.freq_hz, "--freq-hz", "sine")?)?,
@@ -175,8 +198,11 @@ fn positive(field: &str, v: f64) -> hydrorotor::Result<f64> {
     Ok(v)
 }
 
+/// Most output samples of one simulation.
+const MAX_SAMPLES: f64 = 1e7;
+
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
-    let (p, nl) = load(a.params.as_ref(), matches!(a.model, SimModel::Nonlinear))?;
+    let (p, nl, note) = load(a.params.as_ref(), matches!(a.model, SimModel::Nonlinear))?;
     super::common::check_table_out("--out", a.out.as_deref())?;
     if let Some(r) = &a.report {
         super::common::out_format("--report", r, &[super::common::OutFormat::Json])?;
@@ -213,10 +239,12 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
         }
     };
     let n = (duration_s * sample_hz).ceil();
-    if n > 5e7 {
+    // 1e7 samples: about 2 GB of CSV and a minute of work (1e6 took 6 s); more is not a record
+    // anyone reads, and it is held in memory for the report.
+    if n > MAX_SAMPLES {
         return Err(Error::invalid(
             "--sample-hz",
-            format!("{n:e} samples (duration × sample rate) is too many; at most 5e7"),
+            format!("{n:e} samples (duration × sample rate) is too many; at most {MAX_SAMPLES:e}"),
         )
         .into());
     }
@@ -272,6 +300,9 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     }
     if let (Some(path), Some(json)) = (&a.report, report) {
         hydrorotor::io::write_atomic(path, json.as_bytes())?;
+    }
+    if let Some(n) = &note {
+        eprintln!("{n}");
     }
     eprintln!(
         "{} samples, {} steps ({} rejected), linear model valid: {}",

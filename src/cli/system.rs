@@ -663,13 +663,21 @@ fn runup(a: RunupArgs) -> anyhow::Result<()> {
         Some(n) => node_outputs(&ex.rotor, &ex.runner, n)?,
         None => vec![],
     };
+    let mut notes = Vec::new();
     let spec = RunUpSpec {
         nonlinear: match a.actuator_model.as_str() {
-            "nonlinear" => Some(super::simulate::load(a.model.actuator.as_ref(), true)?.1),
+            "nonlinear" => {
+                let (_, nl, note) = super::simulate::load(a.model.actuator.as_ref(), true)?;
+                notes.extend(note);
+                Some(nl)
+            }
             _ => None,
         },
         ..spec
     };
+    for n in &notes {
+        eprintln!("{n}");
+    }
     let pb = progress(n, "run-up");
     // CSV rows go out as they are computed (an hour-long run-up is not held in memory): to a
     // temporary file that replaces --out only when the run has succeeded, or to stdout.

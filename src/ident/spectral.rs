@@ -195,11 +195,25 @@ pub struct Spectra {
     pub fs_hz: f64,
 }
 
+/// Largest sample magnitude the spectral estimate accepts (its squares stay finite).
+pub const MAX_SAMPLE_MAGNITUDE: f64 = 1e150;
+
 fn check_signal(name: &str, x: &[f64]) -> Result<()> {
     if let Some(k) = x.iter().position(|v| !v.is_finite()) {
         return Err(Error::invalid(
             "signal",
             format!("`{name}` sample {k} is {} (not finite)", x[k]),
+        ));
+    }
+    // The spectra sum products of samples: beyond 1e150 they overflow to inf (no physical
+    // record of volts, metres or pascals comes near).
+    if let Some(k) = x.iter().position(|v| v.abs() > MAX_SAMPLE_MAGNITUDE) {
+        return Err(Error::invalid(
+            "signal",
+            format!(
+                "`{name}` sample {k} is {:e}: beyond ±1e150, where the spectra's sums of products overflow",
+                x[k]
+            ),
         ));
     }
     Ok(())

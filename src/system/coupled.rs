@@ -317,7 +317,13 @@ impl CoupledSystem {
     }
 }
 
-/// Check that a controller gain is 2×6 (inputs [U_Vx, U_Vy] × measured outputs) and finite.
+/// Largest magnitude of a controller gain entry (SI). A designed gain is about 1e3 V/m on x_L
+/// and 1e-6 V/Pa on ΔP_V; 1e12 leaves nine orders of margin, while a gain near 1e308 overflows
+/// the closed-loop matrix to inf (on which the eigen-solvers do not return).
+pub const MAX_GAIN_ENTRY: f64 = 1e12;
+
+/// Check that a controller gain is 2×6 (inputs [U_Vx, U_Vy] × measured outputs), finite and
+/// within ±[`MAX_GAIN_ENTRY`].
 pub fn check_gain_shape(gain: &Mat<f64>) -> Result<()> {
     if gain.nrows() != 2 || gain.ncols() != Measured::COUNT {
         return Err(Error::invalid(
@@ -332,10 +338,13 @@ pub fn check_gain_shape(gain: &Mat<f64>) -> Result<()> {
     }
     for i in 0..2 {
         for j in 0..Measured::COUNT {
-            if !gain[(i, j)].is_finite() {
+            let k = gain[(i, j)];
+            if !(k.is_finite() && k.abs() <= MAX_GAIN_ENTRY) {
                 return Err(Error::invalid(
                     "controller gain",
-                    format!("K[{i}][{j}] = {} is not finite", gain[(i, j)]),
+                    format!(
+                        "K[{i}][{j}] = {k:e} is out of range: each entry must be finite and within ±{MAX_GAIN_ENTRY:e} (SI: V/m, V·s/m, V/Pa)"
+                    ),
                 ));
             }
         }
