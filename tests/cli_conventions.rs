@@ -313,3 +313,54 @@ fn runup_plots() {
     let s = std::fs::read_to_string(&svg).unwrap();
     assert!(s.contains("<svg") && s.contains("node 2") && s.contains("valve voltages"));
 }
+
+#[test]
+fn gain_and_fitted_files_default_to_stdout_and_read_back() {
+    // `system design` without --out: the gain TOML on stdout, byte for byte the file --out writes.
+    let piped = ok(&run(&["system", "design", "--speed-hz", "100"]));
+    let file = tmp("design-gain.toml");
+    ok(&run(&[
+        "system",
+        "design",
+        "--speed-hz",
+        "100",
+        "--out",
+        file.to_str().unwrap(),
+    ]));
+    assert_eq!(piped, std::fs::read_to_string(&file).unwrap());
+    let g = tmp("piped-gain.toml");
+    std::fs::write(&g, &piped).unwrap();
+    ok(&run(&[
+        "system",
+        "modal",
+        "--gain",
+        g.to_str().unwrap(),
+        "--speed-hz",
+        "100",
+    ]));
+    // `identify` without --out: the fitted [actuator] TOML on stdout, the summary on stderr.
+    let sim = tmp("ident-sim.csv");
+    ok(&run(&[
+        "actuator",
+        "simulate",
+        "--input",
+        "noise",
+        "--model",
+        "linear",
+        "--duration-s",
+        "0.3",
+        "--out",
+        sim.to_str().unwrap(),
+    ]));
+    let o = run(&["identify", "--data", sim.to_str().unwrap(), "--starts", "1"]);
+    let fitted = ok(&o);
+    assert!(fitted.contains("[actuator]"), "{fitted}");
+    assert!(
+        !fitted.contains("95 % interval"),
+        "the summary belongs on stderr: {fitted}"
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("95 % interval"));
+    let p = tmp("fitted.toml");
+    std::fs::write(&p, &fitted).unwrap();
+    ok(&run(&["actuator", "info", "--params", p.to_str().unwrap()]));
+}

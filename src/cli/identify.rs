@@ -68,9 +68,10 @@ pub struct IdentifyArgs {
     /// Ignore the coherence (unit weights on the relative error).
     #[arg(long)]
     no_coherence_weighting: bool,
-    /// Fitted parameter file (TOML `[actuator]`).
+    /// Fitted parameter file (`.toml`, an `[actuator]` table); the TOML on stdout when absent
+    /// (the summary table then goes to stderr).
     #[arg(long)]
-    out: PathBuf,
+    out: Option<PathBuf>,
     /// JSON report: estimates, standard errors, 95 % intervals, correlations, warnings.
     #[arg(long)]
     report: Option<PathBuf>,
@@ -91,7 +92,9 @@ const MAX_STARTS: usize = 1000;
 
 pub fn run(a: IdentifyArgs) -> anyhow::Result<()> {
     use super::common::{out_format, OutFormat};
-    out_format("--out", &a.out, &[OutFormat::Toml])?;
+    if let Some(p) = &a.out {
+        out_format("--out", p, &[OutFormat::Toml])?;
+    }
     for (flag, p, f) in [
         ("--report", &a.report, OutFormat::Json),
         ("--frf-out", &a.frf_out, OutFormat::Csv),
@@ -165,7 +168,13 @@ pub fn run(a: IdentifyArgs) -> anyhow::Result<()> {
     let mut res = fit(&data, &start, &opts, &pb)?;
     pb.finish_and_clear();
     res.verdict = super::spell_hints(res.verdict);
-    print_summary(&res);
+    // The summary on stdout, unless stdout carries the fitted file.
+    let summary = summary_text(&res);
+    if a.out.is_some() {
+        print!("{summary}");
+    } else {
+        eprint!("{summary}");
+    }
     super::common::judge(&res.verdict)?;
 
     let header =
@@ -177,9 +186,9 @@ pub fn run(a: IdentifyArgs) -> anyhow::Result<()> {
         res.n_frequencies
     );
     res.fitted.validate()?;
-    hydrorotor::io::write_atomic(
-        &a.out,
-        format!("{header}{}", res.fitted.to_toml_string()?).as_bytes(),
+    super::common::write_or_stdout(
+        a.out.as_deref(),
+        &format!("{header}{}", res.fitted.to_toml_string()?),
     )?;
     if let Some(r) = &a.report {
         hydrorotor::io::write_atomic(r, serde_json::to_string_pretty(&res)?.as_bytes())?;
@@ -252,8 +261,12 @@ fn frf_estimator(frf: &mut FrfData, a: &IdentifyArgs) -> anyhow::Result<()> {
     }
 }
 
-fn print_summary(res: &FitResult) {
-    println!(
+/// The fit's table (estimates, intervals, band, residuals); warnings go to stderr at once.
+fn summary_text(res: &FitResult) -> String {
+    use std::fmt::Write;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
         "{:<18} {:>13} {:>13} {:>9} {:>27}",
         "parameter", "start", "estimate", "± rel.", "95 % interval"
     );
@@ -270,7 +283,8 @@ fn print_summary(res: &FitResult) {
             unbounded.push(e.name.as_str());
             (format!("{:>9}", "unbounded"), "not determined".to_string())
         };
-        println!(
+        let _ = writeln!(
+            out,
             "{:<18} {:>13.5e} {:>13.5e} {rel} {ci}",
             e.name, e.start, e.estimate
         );
@@ -281,7 +295,8 @@ fn print_summary(res: &FitResult) {
             unbounded.join(", ")
         );
     }
-    println!(
+    let _ = writeln!(
+        out,
         "band {:.3}–{:.1} Hz, {} frequencies, rms weighted residual {:.3}, rms relative error {:.3e}",
         res.band_hz[0], res.band_hz[1], res.n_frequencies, res.rms_weighted_residual, res.rms_relative_error
     );
@@ -296,4 +311,5 @@ fn print_summary(res: &FitResult) {
             res.starts.len()
         );
     }
+    out
 }

@@ -153,9 +153,9 @@ pub struct DesignArgs {
     /// Number of equally spaced speeds of an `A:B` --check-speeds-hz range.
     #[arg(allow_negative_numbers = true, long, default_value_t = 250)]
     check_speed_points: usize,
-    /// Gain file to write (TOML).
+    /// Gain file to write (`.toml`); the gain TOML on stdout when absent.
     #[arg(long)]
-    out: PathBuf,
+    out: Option<PathBuf>,
     /// JSON file with the design verdict (checks with their numbers, hints).
     #[arg(long)]
     verdict: Option<PathBuf>,
@@ -460,7 +460,9 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
 }
 
 fn design(a: DesignArgs) -> anyhow::Result<()> {
-    super::common::out_format("--out", &a.out, &[super::common::OutFormat::Toml])?;
+    if let Some(p) = &a.out {
+        super::common::out_format("--out", p, &[super::common::OutFormat::Toml])?;
+    }
     super::common::check_verdict_out(a.verdict.as_deref())?;
     // Every flag is checked before the (long) design; the gain is written only when all succeeded.
     let check_speeds = super::common::parse_speeds(
@@ -562,8 +564,10 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
         hydrorotor::io::write_atomic(p, serde_json::to_string_pretty(&verdict)?.as_bytes())?;
     }
     super::common::judge(&verdict)?;
-    hydrorotor::io::write_atomic(&a.out, g.to_toml_string()?.as_bytes())?;
-    eprintln!("wrote {}", a.out.display());
+    write_or_stdout(a.out.as_deref(), &g.to_toml_string()?)?;
+    if let Some(p) = &a.out {
+        eprintln!("wrote {}", p.display());
+    }
     Ok(())
 }
 
