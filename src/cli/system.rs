@@ -690,7 +690,8 @@ fn runup(a: RunupArgs) -> anyhow::Result<()> {
         _ => None,
     };
     let to_stdout = a.out.is_none();
-    let mut stdout = std::io::stdout().lock();
+    // Buffered: a locked stdout alone flushes at every line, one write call per sample.
+    let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
     let mut stdout_open = true;
     let mut kept: Option<CsvTable> = None;
     let mut line = String::new();
