@@ -6,8 +6,9 @@
 //! are far above any sensible engineering use (a 10⁶-point Bode plot, an hour of run-up at 250 Hz)
 //! and far below what breaks the process.
 //!
-//! [`check_memory`] is the one place to add estimates for new analyses (the rotor model size
-//! guard of the sparse work extends [`dense_matrices_bytes`] here).
+//! [`check_memory`] is the one place to add estimates for new analyses; the rotor's dense and
+//! sparse paths estimate their memory in `rotor::size` and check it against
+//! [`MEMORY_BUDGET_BYTES`] (and the memory the machine has free) there.
 
 use crate::error::{Error, Result};
 

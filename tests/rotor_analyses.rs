@@ -86,14 +86,25 @@ fn campbell_tracks_through_crossings() {
     let m = friswell();
     let speeds: Vec<f64> = (0..=100).map(|k| k as f64 * 5.0).collect();
     let c = campbell(&m, &speeds, 6, &NoProgress).unwrap();
-    assert_eq!(c.tracks.len(), 6);
-    for (t, tr) in c.tracks.iter().enumerate() {
+    // the 6 modes of the first speed run through the whole range; modes that enter the lowest
+    // 6 later (here 2) start their own tracks, so every speed lists its 6 lowest modes
+    let from_start: Vec<usize> = (0..c.tracks.len()).filter(|&t| c.first[t] == 0).collect();
+    assert_eq!(from_start.len(), 6);
+    for k in 0..speeds.len() {
+        let truth = modes_at(&m, hydrorotor::units::Hz(speeds[k])).unwrap();
+        for md in truth.iter().take(6) {
+            let listed = (0..c.tracks.len()).any(|t| c.mode_at(t, k).is_some_and(|x| (x.freq_hz - md.freq_hz).abs() <= 1e-9 * md.freq_hz));
+            assert!(listed, "{} Hz at {} Hz not on any track", md.freq_hz, speeds[k]);
+        }
+    }
+    for &t in &from_start {
+        let tr = &c.tracks[t];
         assert_eq!(tr.len(), speeds.len());
         let w = tr[1].whirl;
         assert!(matches!(w, Whirl::Forward | Whirl::Backward), "track {t}: {w:?}");
         assert!(tr.iter().all(|md| md.whirl == w), "track {t} changes whirl");
     }
-    let last: Vec<f64> = c.tracks.iter().map(|tr| tr[100].freq_hz).collect();
+    let last: Vec<f64> = from_start.iter().map(|&t| c.tracks[t][100].freq_hz).collect();
     let mut sorted = last.clone();
     sorted.sort_by(f64::total_cmp);
     assert_ne!(
@@ -109,7 +120,7 @@ fn campbell_tracks_through_crossings() {
     }
     let csv = c.to_csv_string();
     assert!(csv.starts_with("speed_hz,mode,freq_hz,damping_ratio,log_dec,whirl\n"));
-    assert_eq!(csv.lines().count(), 1 + 6 * speeds.len());
+    assert_eq!(csv.lines().count(), 1 + c.tracks.iter().map(Vec::len).sum::<usize>());
 }
 
 /// Critical speeds from the 1× crossings, found by linear interpolation on a 1 Hz grid:

@@ -386,6 +386,12 @@ const RENAMED_KEYS: [(&str, &str); 10] = [
 /// names, so that versioned files keep working while their owners learn the new names.
 pub fn load_rotor(path: &Path) -> Result<hydrorotor::rotor::RotorModel> {
     let model = hydrorotor::rotor::load_rotor(path)?;
+    note_renamed_keys(path);
+    Ok(model)
+}
+
+/// The one-line note on stderr of [`load_rotor`] when the rotor file `path` uses old key names.
+pub fn note_renamed_keys(path: &Path) {
     if let Ok(text) = std::fs::read_to_string(path) {
         let used: Vec<String> = RENAMED_KEYS
             .iter()
@@ -406,7 +412,6 @@ pub fn load_rotor(path: &Path) -> Result<hydrorotor::rotor::RotorModel> {
             );
         }
     }
-    Ok(model)
 }
 
 /// Put the user's flags into an error the library raised in its own terms: `map` pairs a

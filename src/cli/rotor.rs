@@ -4,11 +4,15 @@
 use super::common::load_rotor;
 use super::common::{progress, write_or_stdout};
 use clap::{Args, Subcommand};
-use hydrorotor::rotor::campbell::campbell;
+use hydrorotor::rotor::campbell::{campbell, campbell_sparse};
 use hydrorotor::rotor::modal::modes_at;
 use hydrorotor::rotor::reduction::{ritz_reduce, ritz_reduce_static_corrected};
-use hydrorotor::rotor::to_matrix_toml;
-use hydrorotor::rotor::unbalance::{self, node_probe, unbalance_response};
+use hydrorotor::rotor::size::{self, auto_path, Analysis, SolverPath};
+use hydrorotor::rotor::sparse_modal::{modes_sparse, ModeTarget};
+use hydrorotor::rotor::unbalance::{
+    self, node_probe, node_probe_sparse, unbalance_response, unbalance_response_sparse,
+};
+use hydrorotor::rotor::{load_rotor_sparse, to_matrix_toml, RotorModel, SparseRotor};
 use hydrorotor::{Error, Result};
 use std::path::PathBuf;
 
@@ -22,6 +26,66 @@ pub enum RotorCmd {
     Unbalance(UnbalanceArgs),
     /// Ritz reduction to the lowest undamped modes; writes a matrix-form rotor file.
     Reduce(ReduceArgs),
+}
+
+/// `--solver`: which implementation runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverArg {
+    /// Dense up to 300 coordinates (unbalance: 60), sparse above.
+    Auto,
+    /// Dense matrices (the reference; O(f³) per speed).
+    Dense,
+    /// Sparse LU and shift-invert Krylov–Schur (O(f) per speed for an FE rotor).
+    Sparse,
+}
+
+/// The model in the form the chosen path uses.
+enum Loaded {
+    Dense(RotorModel),
+    Sparse(SparseRotor),
+}
+
+impl Loaded {
+    fn path(&self) -> SolverPath {
+        match self {
+            Loaded::Dense(_) => SolverPath::Dense,
+            Loaded::Sparse(_) => SolverPath::Sparse,
+        }
+    }
+    fn n_dof(&self) -> usize {
+        match self {
+            Loaded::Dense(m) => m.n_dof(),
+            Loaded::Sparse(m) => m.n_dof(),
+        }
+    }
+}
+
+/// Load `path` sparse, then keep it sparse or make it dense as `solver` (or its size) says;
+/// the size guard checks `analysis` on that path before anything large is allocated.
+fn load(path: &std::path::Path, solver: SolverArg, analysis: Analysis) -> Result<Loaded> {
+    let sp = load_rotor_sparse(path)?;
+    super::common::note_renamed_keys(path);
+    let chosen = match solver {
+        SolverArg::Auto => auto_path(sp.n_dof(), analysis),
+        SolverArg::Dense => SolverPath::Dense,
+        SolverArg::Sparse => SolverPath::Sparse,
+    };
+    size::check_analysis(sp.n_dof(), sp.nnz(), chosen, analysis)?;
+    Ok(match chosen {
+        SolverPath::Dense => Loaded::Dense(sp.to_dense()?),
+        SolverPath::Sparse => Loaded::Sparse(sp),
+    })
+}
+
+/// One line naming the path that ran (printed with every result).
+fn path_line(l: &Loaded, what: &str) -> String {
+    match l.path() {
+        SolverPath::Dense => format!("path: dense ({} coordinates; {what})", l.n_dof()),
+        SolverPath::Sparse => format!(
+            "path: sparse ({} coordinates; {what}; sparse LU, shift-invert Krylov–Schur for modes)",
+            l.n_dof()
+        ),
+    }
 }
 
 #[derive(Debug, Args)]
@@ -38,6 +102,12 @@ pub struct ModalArgs {
     /// Print JSON (with mode shapes `shape_re`/`shape_im` per coordinate) instead of a table.
     #[arg(long)]
     json: bool,
+    /// List the modes nearest this frequency (Hz) instead of the lowest.
+    #[arg(allow_negative_numbers = true, long)]
+    near_hz: Option<f64>,
+    /// Implementation: dense, sparse, or auto (by size).
+    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
+    solver: SolverArg,
 }
 
 #[derive(Debug, Args)]
@@ -68,6 +138,9 @@ pub struct CampbellArgs {
     /// JSON file with the verdict on the critical speeds (refinement, modes tracked high enough).
     #[arg(long)]
     verdict: Option<PathBuf>,
+    /// Implementation: dense, sparse, or auto (by size).
+    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
+    solver: SolverArg,
 }
 
 #[derive(Debug, Args)]
@@ -99,6 +172,9 @@ pub struct UnbalanceArgs {
     /// JSON file with the API 617 verdict (with --operating-hz).
     #[arg(long)]
     verdict: Option<PathBuf>,
+    /// Implementation: dense, sparse, or auto (by size).
+    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
+    solver: SolverArg,
 }
 
 #[derive(Debug, Args)]
@@ -148,9 +224,37 @@ fn check_speed(flag: &str, s: f64) -> Result<()> {
 
 fn modal(a: ModalArgs) -> Result<()> {
     check_speed("--speed-hz", a.speed_hz)?;
-    let model = load_rotor(&a.model)?;
-    let mut modes = modes_at(&model, hydrorotor::units::Hz(a.speed_hz))?;
+    if a.modes == 0 {
+        return Err(Error::invalid("--modes", "0: must be at least 1"));
+    }
+    if let Some(h) = a.near_hz {
+        if !(h.is_finite() && h >= 0.0) {
+            return Err(Error::invalid(
+                "--near-hz",
+                format!("{h}: must be finite and >= 0"),
+            ));
+        }
+    }
+    let loaded = load(&a.model, a.solver, Analysis::Modal { n_modes: a.modes })?;
+    let target = a.near_hz.map_or(ModeTarget::Lowest, ModeTarget::NearHz);
+    let mut modes = match &loaded {
+        Loaded::Dense(m) => {
+            let mut all = modes_at(m, hydrorotor::units::Hz(a.speed_hz))?;
+            if let Some(h) = a.near_hz {
+                all.sort_by(|x, y| (x.freq_hz - h).abs().total_cmp(&(y.freq_hz - h).abs()));
+                all.truncate(a.modes);
+                all.sort_by(|x, y| x.freq_hz.total_cmp(&y.freq_hz));
+            }
+            all
+        }
+        Loaded::Sparse(m) => modes_sparse(m, hydrorotor::units::Hz(a.speed_hz), a.modes, target)?,
+    };
     modes.truncate(a.modes);
+    let worst = modes.iter().map(|m| m.residual).fold(0.0, f64::max);
+    let dof_names = match &loaded {
+        Loaded::Dense(m) => &m.dof_names,
+        Loaded::Sparse(m) => &m.dof_names,
+    };
     if a.json {
         let list: Vec<serde_json::Value> = modes
             .iter()
@@ -163,8 +267,9 @@ fn modal(a: ModalArgs) -> Result<()> {
             .collect();
         let v = serde_json::json!({
             "speed_hz": a.speed_hz,
-            "n_dof": model.n_dof(),
-            "dof_names": model.dof_names,
+            "n_dof": loaded.n_dof(),
+            "path": loaded.path().as_str(),
+            "dof_names": dof_names,
             "modes": list,
         });
         println!(
@@ -175,8 +280,12 @@ fn modal(a: ModalArgs) -> Result<()> {
         println!(
             "rotor: {} ({} coordinates), speed {} Hz",
             a.model.display(),
-            model.n_dof(),
+            loaded.n_dof(),
             a.speed_hz
+        );
+        println!(
+            "{}; worst backward error of a listed mode {worst:.1e}",
+            path_line(&loaded, &format!("{} modes", modes.len()))
         );
         println!(
             "{:>4} {:>14} {:>12} {:>12} {:>9} {:>14}",
@@ -219,13 +328,38 @@ fn campbell_cmd(a: CampbellArgs) -> anyhow::Result<()> {
         }
     }
     super::common::check_verdict_out(a.verdict.as_deref())?;
-    let model = load_rotor(&a.model)?;
+    let loaded = load(
+        &a.model,
+        a.solver,
+        Analysis::Campbell {
+            n_modes: a.modes + hydrorotor::rotor::campbell::SPARE_MODES,
+            threads: rayon::current_num_threads(),
+        },
+    )?;
     let pb = progress(speeds.len() as u64, "campbell");
-    let c = campbell(&model, &speeds, a.modes, &pb)?;
+    let c = match &loaded {
+        Loaded::Dense(m) => campbell(m, &speeds, a.modes, &pb)?,
+        Loaded::Sparse(m) => campbell_sparse(m, &speeds, a.modes, &pb)?,
+    };
     pb.finish_and_clear();
-    let crit = hydrorotor::rotor::critical::refined_critical_speeds(&c, &|s| {
-        modes_at(&model, hydrorotor::units::Hz(s))
-    })?;
+    let line = path_line(
+        &loaded,
+        &format!("{} speeds, {} tracks", speeds.len(), c.tracks.len()),
+    );
+    if a.out.is_some() {
+        println!("{line}");
+    } else {
+        eprintln!("{line}");
+    }
+    let n_eig = a.modes + hydrorotor::rotor::campbell::SPARE_MODES;
+    let crit = match &loaded {
+        Loaded::Dense(m) => hydrorotor::rotor::critical::refined_critical_speeds(&c, &|s| {
+            modes_at(m, hydrorotor::units::Hz(s))
+        })?,
+        Loaded::Sparse(m) => hydrorotor::rotor::critical::refined_critical_speeds(&c, &|s| {
+            modes_sparse(m, hydrorotor::units::Hz(s), n_eig, ModeTarget::Lowest)
+        })?,
+    };
     super::common::finish_verdict(
         hydrorotor::rotor::critical::campbell_verdict(&c, &crit),
         a.verdict.as_deref(),
@@ -285,19 +419,48 @@ fn unbalance_cmd(a: UnbalanceArgs) -> anyhow::Result<()> {
     super::common::check_table_out("--out", a.out.as_deref())?;
     super::common::check_verdict_out(a.verdict.as_deref())?;
     let range = super::common::operating_range("--operating-hz", a.operating_hz.as_deref())?;
-    let model = load_rotor(&a.model)?;
-    let (probe, name) = if a.node == "bearing" {
-        (model.bearing_jacobian.clone(), "actuator bearing".to_string())
+    let loaded = load(
+        &a.model,
+        a.solver,
+        Analysis::Unbalance {
+            threads: rayon::current_num_threads(),
+        },
+    )?;
+    let name = if a.node == "bearing" {
+        "actuator bearing".to_string()
     } else {
-        (node_probe(&model, &a.node)?, format!("node {}", a.node))
+        format!("node {}", a.node)
     };
     let pb = progress(speeds.len() as u64, "unbalance");
-    let r = unbalance_response(&model, &probe, &speeds, &pb)?;
+    let probe = match (&loaded, a.node == "bearing") {
+        (Loaded::Dense(m), true) => m.bearing_jacobian.clone(),
+        (Loaded::Dense(m), false) => node_probe(m, &a.node)?,
+        (Loaded::Sparse(m), true) => m.bearing_jacobian.clone(),
+        (Loaded::Sparse(m), false) => node_probe_sparse(m, &a.node)?,
+    };
+    let r = match &loaded {
+        Loaded::Dense(m) => unbalance_response(m, &probe, &speeds, &pb)?,
+        Loaded::Sparse(m) => unbalance_response_sparse(m, &probe, &speeds, &pb)?,
+    };
     pb.finish_and_clear();
+    let line = path_line(
+        &loaded,
+        &format!("{} speeds, exact solve per speed", speeds.len()),
+    );
+    if a.out.is_some() {
+        println!("{line}");
+    } else {
+        eprintln!("{line}");
+    }
     let table = unbalance::to_csv_table(&r);
     let major: Vec<f64> = r.iter().map(|p| p.major_m()).collect();
     let exact = |s: f64| -> Result<f64> {
-        Ok(unbalance_response(&model, &probe, &[s], &hydrorotor::progress::NoProgress)?[0].major_m())
+        let none = &hydrorotor::progress::NoProgress;
+        Ok(match &loaded {
+            Loaded::Dense(m) => unbalance_response(m, &probe, &[s], none)?,
+            Loaded::Sparse(m) => unbalance_response_sparse(m, &probe, &[s], none)?,
+        }[0]
+            .major_m())
     };
     let verdict = super::common::report_sweep(
         &speeds,

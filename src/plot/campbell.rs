@@ -22,7 +22,7 @@ pub fn campbell_panels(c: &Campbell) -> Vec<Panel> {
         };
         let s = Series::line(
             format!("mode {} ({label})", m + 1),
-            c.speeds_hz.clone(),
+            c.track_speeds_hz(m).to_vec(),
             tr.iter().map(|x| x.freq_hz).collect(),
         );
         p = p.with(if bwd > fwd { s.dashed() } else { s });
@@ -37,7 +37,7 @@ pub fn campbell_panels(c: &Campbell) -> Vec<Panel> {
     for (m, tr) in c.tracks.iter().enumerate() {
         d = d.with(Series::line(
             format!("mode {}", m + 1),
-            c.speeds_hz.clone(),
+            c.track_speeds_hz(m).to_vec(),
             tr.iter().map(|x| x.damping_ratio).collect(),
         ));
     }

@@ -64,13 +64,14 @@ pub fn refined_critical_speeds(
     let mut out = Vec::with_capacity(grid.len());
     for g in grid {
         let tr = &c.tracks[g.mode - 1];
-        // The grid interval holding the crossing.
-        let k = c
-            .speeds_hz
+        // The grid interval of the track (which may start or end inside the range) holding
+        // the crossing.
+        let sp = c.track_speeds_hz(g.mode - 1);
+        let k = sp
             .windows(2)
             .position(|w| w[0] <= g.speed_hz && g.speed_hz <= w[1])
             .unwrap_or(0);
-        let (lo, hi) = (c.speeds_hz[k], c.speeds_hz[(k + 1).min(c.speeds_hz.len() - 1)]);
+        let (lo, hi) = (sp[k], sp[(k + 1).min(sp.len() - 1)]);
         if hi <= lo {
             out.push(RefinedCritical {
                 mode: g.mode,
@@ -124,28 +125,34 @@ pub fn campbell_verdict(c: &Campbell, crit: &[RefinedCritical]) -> crate::verdic
             crit.len()
         ),
     ));
-    if let Some(top) = c.tracks.last() {
-        let (gap, at) = top
-            .iter()
-            .zip(&c.speeds_hz)
-            .map(|(m, &s)| (m.freq_hz - s, s))
-            .fold((f64::INFINITY, f64::NAN), |a, b| if b.0 < a.0 { b } else { a });
+    // The highest tracked mode at each speed (tracks may start or end inside the range).
+    let top = c.speeds_hz.iter().enumerate().filter_map(|(k, &s)| {
+        (0..c.tracks.len())
+            .filter_map(|t| c.mode_at(t, k))
+            .map(|m| m.freq_hz)
+            .reduce(f64::max)
+            .map(|f| (f - s, s))
+    });
+    let n_top = (0..c.speeds_hz.len())
+        .map(|k| (0..c.tracks.len()).filter(|&t| c.mode_at(t, k).is_some()).count())
+        .min()
+        .unwrap_or(0);
+    if !c.tracks.is_empty() {
+        let (gap, at) = top.fold((f64::INFINITY, f64::NAN), |a, b| if b.0 < a.0 { b } else { a });
         v.push(Check::new(
             "highest tracked mode above 1× (Hz)",
             gap,
             Bound::AtLeast,
             0.0,
             format!(
-                "mode {} minus the spin speed, smallest at {at} Hz: below 0 an untracked higher mode may cross 1× in the range too",
-                c.tracks.len()
+                "the highest of the {n_top} tracked modes minus the spin speed, smallest at {at} Hz: below 0 an untracked higher mode may cross 1× in the range too"
             ),
         ));
         if gap < 0.0 {
             v.hint(Hint::about(
                 "modes",
                 format!(
-                    "track more modes than {}: the highest tracked one crosses the 1× line, so a critical speed of a higher mode may be missing",
-                    c.tracks.len()
+                    "track more modes than {n_top}: the highest tracked one crosses the 1× line, so a critical speed of a higher mode may be missing"
                 ),
             ));
         }

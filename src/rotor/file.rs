@@ -26,6 +26,7 @@
 
 use super::fe::FeRotorSpec;
 use super::model::{RotorModel, SpeedTerm};
+use super::sparse::SparseRotor;
 use crate::error::{Error, Result};
 use crate::io::{from_toml_str, read_text};
 use faer::Mat;
@@ -244,19 +245,43 @@ impl RotorFile {
             RotorFile::Matrix(m) => m.rotor.to_model(),
             RotorFile::Fe(s) => s.assemble(),
         };
-        r.map_err(|e| match e {
-            Error::InvalidArgument { what, message } => Error::Parse {
-                file: origin.to_string(),
-                message: format!("{what}: {message}"),
-            },
-            // A singular M or an indefinite model comes from the file's numbers: say which file.
-            Error::Numerical { what, message } => Error::Parse {
-                file: origin.to_string(),
-                message: format!("{what}: {message}"),
-            },
-            other => other.in_file(std::path::Path::new(origin)),
-        })
+        r.map_err(|e| in_file(origin, e))
     }
+}
+
+/// An argument error of a model built from file `origin` becomes a parse error of that file.
+fn in_file(origin: &str, e: Error) -> Error {
+    match e {
+        Error::InvalidArgument { what, message } => Error::Parse {
+            file: origin.to_string(),
+            message: format!("{what}: {message}"),
+        },
+        // A singular M or an indefinite model comes from the file's numbers: say which file.
+        Error::Numerical { what, message } => Error::Parse {
+            file: origin.to_string(),
+            message: format!("{what}: {message}"),
+        },
+        other => other.in_file(std::path::Path::new(origin)),
+    }
+}
+
+impl RotorFile {
+    /// Build the [`SparseRotor`]: the FE form assembles sparse directly (O(N) memory), the
+    /// matrix form goes through the dense model. Errors are prefixed with `origin`.
+    pub fn to_sparse(&self, origin: &str) -> Result<SparseRotor> {
+        let r = match self {
+            RotorFile::Matrix(m) => m.rotor.to_model().and_then(|d| SparseRotor::from_dense(&d)),
+            RotorFile::Fe(s) => s.assemble_sparse(),
+        };
+        r.map_err(|e| in_file(origin, e))
+    }
+}
+
+/// Load a rotor model file in either form as a [`SparseRotor`] (see [`RotorFile::to_sparse`]).
+pub fn load_rotor_sparse(path: &Path) -> Result<SparseRotor> {
+    let text = read_text(path)?;
+    let origin = path.display().to_string();
+    RotorFile::from_toml_str(&text, &origin)?.to_sparse(&origin)
 }
 
 /// Parse a rotor model from TOML text in either form.

@@ -6,6 +6,10 @@
 //! - [`modal`]: damped eigen-analysis at a speed, whirl direction.
 //! - [`campbell`]: modes over speed, tracked by MAC; critical speeds.
 //! - [`unbalance`]: steady unbalance response and orbits vs speed.
+//! - [`sparse`]: [`SparseRotor`], the same model on one sparse pattern, and the sparse LU of
+//!   Z(s) reused over speeds; [`sparse_modal`]: a few modes by shift-invert Krylov–Schur
+//!   ([`krylov`]); [`size`]: memory estimates and the size guard, and the automatic choice
+//!   between the dense and the sparse path.
 //! - [`reduction`]: Ritz reduction to a few modes (optionally with static correction).
 
 pub mod builder;
@@ -13,11 +17,16 @@ pub mod campbell;
 pub mod critical;
 pub mod fe;
 pub mod file;
+pub mod krylov;
 pub mod modal;
 pub mod model;
 pub mod reduction;
+pub mod size;
+pub mod sparse;
+pub mod sparse_modal;
 pub mod unbalance;
 
 pub use builder::RotorBuilder;
-pub use file::{load_rotor, rotor_from_toml_str, to_matrix_toml};
+pub use file::{load_rotor, load_rotor_sparse, rotor_from_toml_str, to_matrix_toml};
 pub use model::{RotorModel, SpeedTerm};
+pub use sparse::SparseRotor;

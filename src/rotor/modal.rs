@@ -64,6 +64,10 @@ pub struct Mode {
     pub log_dec: f64,
     /// Whirl direction.
     pub whirl: Whirl,
+    /// Backward error of the eigenpair (λ, φ) of the quadratic problem,
+    /// ‖(λ²M + λP + Q)φ‖₁ / ((|λ|²‖M‖₁ + |λ|‖P‖₁ + ‖Q‖₁)‖φ‖₁): the relative change of the
+    /// matrices for which the pair is exact (≈ 1e-16 × a small factor when fully accurate).
+    pub residual: f64,
     /// Displacement part of the eigenvector (f entries), scaled so that its largest
     /// translation (`x<k>`/`y<k>` coordinate; any coordinate if there are none) is 1 (real).
     #[serde(skip)]
@@ -79,10 +83,17 @@ impl Mode {
 
 /// The x/y coordinate pairs used for whirl classification, as rows of 2×f maps.
 pub fn whirl_probes(model: &RotorModel) -> Vec<(usize, usize)> {
+    whirl_probes_of(&model.dof_names)
+}
+
+/// The `x<k>`/`y<k>` index pairs among coordinate names `names` (O(f) with a hash map).
+pub fn whirl_probes_of(names: &[String]) -> Vec<(usize, usize)> {
+    let index: std::collections::HashMap<&str, usize> =
+        names.iter().enumerate().map(|(i, n)| (n.as_str(), i)).collect();
     let mut pairs = Vec::new();
-    for (i, name) in model.dof_names.iter().enumerate() {
+    for (i, name) in names.iter().enumerate() {
         if let Some(rest) = name.strip_prefix('x') {
-            if let Some(j) = model.dof_index(&format!("y{rest}")) {
+            if let Some(&j) = index.get(format!("y{rest}").as_str()) {
                 pairs.push((i, j));
             }
         }
@@ -92,10 +103,19 @@ pub fn whirl_probes(model: &RotorModel) -> Vec<(usize, usize)> {
 
 /// Classify the whirl of a mode shape.
 pub fn classify_whirl(model: &RotorModel, shape: &[Complex64]) -> Whirl {
-    let pairs = whirl_probes(model);
+    classify_whirl_with(&whirl_probes(model), &model.bearing_jacobian, shape)
+}
+
+/// Classify the whirl of `shape` from the x/y pairs `pairs` (or, if there are none, from the
+/// actuator bearing J_L = `bearing_jacobian`).
+pub fn classify_whirl_with(
+    pairs: &[(usize, usize)],
+    bearing_jacobian: &Mat<f64>,
+    shape: &[Complex64],
+) -> Whirl {
     let i = Complex64::new(0.0, 1.0);
     let amps: Vec<(f64, f64)> = if pairs.is_empty() {
-        let j = &model.bearing_jacobian;
+        let j = bearing_jacobian;
         let row = |r: usize| -> Complex64 { (0..shape.len()).map(|k| shape[k] * j[(r, k)]).sum() };
         let (x, y) = (row(0), row(1));
         vec![((x + i * y).norm(), (x - i * y).norm())]
@@ -184,42 +204,89 @@ pub(crate) fn modes_at_par(model: &RotorModel, speed_rad_s: f64, par: faer::Par)
     let (s, u) = crate::lti::dense::eigen_real(a.as_ref(), par)
         .map_err(|e| Error::numerical("modal analysis", format!("eigen-decomposition failed: {e:?}")))?;
     let lam_scale = (0..2 * f).map(|k| s[k].norm()).fold(0.0, f64::max).max(1e-300);
-    let translations: Vec<usize> = whirl_probes(model).iter().flat_map(|&(a, b)| [a, b]).collect();
+    let probes = whirl_probes(model);
+    let norm1 = |m: &Mat<f64>| -> f64 {
+        (0..f)
+            .map(|j| (0..f).map(|i| m[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    let norms = [norm1(&model.mass), norm1(&p), norm1(&q)];
     let mut modes = Vec::new();
     for k in 0..2 * f {
         let lam: Complex64 = s[k];
         if lam.im <= 1e-9 * lam_scale {
             continue;
         }
-        let mut shape: Vec<Complex64> = (0..f).map(|i| u[(i, k)] * d[i]).collect();
-        let (imax, _) = shape
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| translations.is_empty() || translations.contains(i))
-            .fold(
-                (0, -1.0),
-                |acc, (i, c)| if c.norm() > acc.1 { (i, c.norm()) } else { acc },
-            );
-        let pivot = shape[imax];
-        if pivot.norm() > 0.0 {
-            for c in shape.iter_mut() {
-                *c /= pivot;
+        let shape: Vec<Complex64> = (0..f).map(|i| u[(i, k)] * d[i]).collect();
+        let mut r = vec![Complex64::new(0.0, 0.0); f];
+        for j in 0..f {
+            let x = shape[j];
+            for i in 0..f {
+                r[i] += (q[(i, j)] + lam * (p[(i, j)] + lam * model.mass[(i, j)])) * x;
             }
         }
-        let whirl = classify_whirl(model, &shape);
-        modes.push(Mode {
-            eigenvalue_re: lam.re,
-            eigenvalue_im_rad_s: lam.im,
-            freq_hz: lam.im / (2.0 * PI),
-            natural_freq_hz: lam.norm() / (2.0 * PI),
-            damping_ratio: -lam.re / lam.norm(),
-            log_dec: -2.0 * PI * lam.re / lam.im,
-            whirl,
-            shape,
-        });
+        let residual = backward_error(&r, &shape, lam, norms);
+        modes.push(build_mode(&probes, &model.bearing_jacobian, lam, shape, residual));
     }
     modes.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
     Ok(modes)
+}
+
+/// ‖r‖₁ / ((|λ|²‖M‖ + |λ|‖P‖ + ‖Q‖)‖φ‖₁) for the residual r = (λ²M + λP + Q)φ and the norms
+/// `[‖M‖, ‖P‖, ‖Q‖]`.
+pub fn backward_error(r: &[Complex64], shape: &[Complex64], lam: Complex64, norms: [f64; 3]) -> f64 {
+    let l = lam.norm();
+    let rn: f64 = r.iter().map(|c| c.norm()).sum();
+    let xn: f64 = shape.iter().map(|c| c.norm()).sum();
+    rn / ((l * l * norms[0] + l * norms[1] + norms[2]) * xn).max(f64::MIN_POSITIVE)
+}
+
+/// A [`Mode`] from the eigenvalue `lam` and the displacement part `shape` of its eigenvector:
+/// the shape is scaled so that its largest translation (of the x/y pairs `probes`; any
+/// coordinate if there are none) is 1, the whirl classified.
+pub fn build_mode(
+    probes: &[(usize, usize)],
+    bearing_jacobian: &Mat<f64>,
+    lam: Complex64,
+    mut shape: Vec<Complex64>,
+    residual: f64,
+) -> Mode {
+    let mut imax = 0;
+    let mut best = -1.0;
+    let mut consider = |i: usize, c: Complex64| {
+        if c.norm() > best {
+            best = c.norm();
+            imax = i;
+        }
+    };
+    if probes.is_empty() {
+        for (i, c) in shape.iter().enumerate() {
+            consider(i, *c);
+        }
+    } else {
+        for &(a, b) in probes {
+            consider(a, shape[a]);
+            consider(b, shape[b]);
+        }
+    }
+    let pivot = shape[imax];
+    if pivot.norm() > 0.0 {
+        for c in shape.iter_mut() {
+            *c /= pivot;
+        }
+    }
+    let whirl = classify_whirl_with(probes, bearing_jacobian, &shape);
+    Mode {
+        eigenvalue_re: lam.re,
+        eigenvalue_im_rad_s: lam.im,
+        freq_hz: lam.im / (2.0 * PI),
+        natural_freq_hz: lam.norm() / (2.0 * PI),
+        damping_ratio: -lam.re / lam.norm(),
+        log_dec: -2.0 * PI * lam.re / lam.im,
+        whirl,
+        residual,
+        shape,
+    }
 }
 
 /// Modal assurance criterion |aᴴb|²/(|a|²|b|²) between two complex shapes (1 = same shape).

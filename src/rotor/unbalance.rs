@@ -1,5 +1,7 @@
 //! Steady unbalance response vs speed (eq. 22 with h = Ω²·Re(u e^{iΩt})):
-//! (Q(Ω) − Ω² M + iΩ P(Ω)) X = Ω² u, q(t) = Re(X e^{iΩt}), one dense complex LU per speed.
+//! (Q(Ω) − Ω² M + iΩ P(Ω)) X = Ω² u, q(t) = Re(X e^{iΩt}), one complex LU per speed: dense
+//! ([`unbalance_response`], small models and the reference) or sparse
+//! ([`unbalance_response_sparse`], O(N) per speed for a banded FE rotor).
 //!
 //! At a probe (the x, y of a node, or the actuator bearing via J_L) the orbit
 //! x = Re(X e^{iΩt}), y = Re(Y e^{iΩt}) is an ellipse: forward radius r_f = |X + iY|/2,
@@ -7,6 +9,7 @@
 //! the major axis at angle (arg(X + iY) + arg(X̄ + iȲ))/2 from the x axis.
 
 use super::model::RotorModel;
+use super::sparse::{SparseRotor, ZSolver};
 use crate::error::{Error, Result};
 use crate::progress::Progress;
 use faer::Mat;
@@ -82,11 +85,11 @@ pub type Probe = Mat<f64>;
 
 /// The probe of node `node`: coordinates named `x<node>` and `y<node>`.
 pub fn node_probe(model: &RotorModel, node: &str) -> Result<Probe> {
-    let f = model.n_dof();
-    let (ix, iy) = match (
-        model.dof_index(&format!("x{node}")),
-        model.dof_index(&format!("y{node}")),
-    ) {
+    probe_from_names(model.n_dof(), |n| model.dof_index(n), node)
+}
+
+fn probe_from_names(f: usize, index: impl Fn(&str) -> Option<usize>, node: &str) -> Result<Probe> {
+    let (ix, iy) = match (index(&format!("x{node}")), index(&format!("y{node}"))) {
         (Some(a), Some(b)) => (a, b),
         _ => {
             return Err(Error::invalid(
@@ -136,21 +139,7 @@ pub fn unbalance_response(
     speeds_hz: &[f64],
     progress: &dyn Progress,
 ) -> Result<Vec<OrbitPoint>> {
-    if probe.nrows() != 2 || probe.ncols() != model.n_dof() {
-        return Err(Error::invalid("probe", format!("must be 2×{}", model.n_dof())));
-    }
-    if let Some(s) = speeds_hz.iter().find(|s| !s.is_finite() || **s < 0.0) {
-        return Err(Error::invalid(
-            "speeds",
-            format!("{s} Hz must be finite and >= 0"),
-        ));
-    }
-    if model.unbalance.iter().all(|c| c.norm() == 0.0) {
-        return Err(Error::invalid(
-            "unbalance",
-            "the model has no unbalance (all entries are zero)",
-        ));
-    }
+    check_inputs(model.n_dof(), &model.unbalance, probe, speeds_hz)?;
     // Speeds in parallel; each speed's solve sequential (no nested parallelism).
     speeds_hz
         .par_iter()
@@ -165,6 +154,80 @@ pub fn unbalance_response(
             })
         })
         .collect()
+}
+
+fn check_inputs(f: usize, unbalance: &[Complex64], probe: &Probe, speeds_hz: &[f64]) -> Result<()> {
+    if probe.nrows() != 2 || probe.ncols() != f {
+        return Err(Error::invalid("probe", format!("must be 2×{f}")));
+    }
+    if let Some(s) = speeds_hz.iter().find(|s| !s.is_finite() || **s < 0.0) {
+        return Err(Error::invalid(
+            "speeds",
+            format!("{s} Hz must be finite and >= 0"),
+        ));
+    }
+    if unbalance.iter().all(|c| c.norm() == 0.0) {
+        return Err(Error::invalid(
+            "unbalance",
+            "the model has no unbalance (all entries are zero)",
+        ));
+    }
+    Ok(())
+}
+
+/// As [`unbalance_response`] for a [`SparseRotor`]: one sparse complex LU of
+/// Z(iΩ) = Q(Ω) − Ω²M + iΩP(Ω) per speed (exact, no reduction), the fill-reducing analysis
+/// done once; speeds in parallel, each worker holding one factorisation (memory O(N) per
+/// worker). The size guard runs first.
+pub fn unbalance_response_sparse(
+    model: &SparseRotor,
+    probe: &Probe,
+    speeds_hz: &[f64],
+    progress: &dyn Progress,
+) -> Result<Vec<OrbitPoint>> {
+    let f = model.n_dof();
+    check_inputs(f, &model.unbalance, probe, speeds_hz)?;
+    super::size::check_analysis(
+        f,
+        model.nnz(),
+        super::size::SolverPath::Sparse,
+        super::size::Analysis::Unbalance {
+            threads: rayon::current_num_threads(),
+        },
+    )?;
+    let solver = ZSolver::new(model)?;
+    let rows: [Vec<(usize, f64)>; 2] = [0, 1].map(|r| {
+        (0..f)
+            .filter(|&k| probe[(r, k)] != 0.0)
+            .map(|k| (k, probe[(r, k)]))
+            .collect()
+    });
+    speeds_hz
+        .par_iter()
+        .map(|&s| {
+            let w = 2.0 * PI * s;
+            let lu = solver.factor(Complex64::new(0.0, w), w, "unbalance response")?;
+            let mut x: Vec<Complex64> = model.unbalance.iter().map(|u| u * (w * w)).collect();
+            if !lu.solve_in_place(&mut x) {
+                return Err(Error::numerical(
+                    "unbalance response",
+                    format!("the dynamic stiffness is singular at {s:.6} Hz (an undamped critical speed)"),
+                ));
+            }
+            let row = |r: usize| -> Complex64 { rows[r].iter().map(|&(k, v)| x[k] * v).sum() };
+            progress.inc(1);
+            Ok(OrbitPoint {
+                speed_hz: s,
+                x: row(0),
+                y: row(1),
+            })
+        })
+        .collect()
+}
+
+/// The probe of node `node` of a sparse model (coordinates `x<node>`, `y<node>`).
+pub fn node_probe_sparse(model: &SparseRotor, node: &str) -> Result<Probe> {
+    probe_from_names(model.n_dof(), |n| model.dof_index(n), node)
 }
 
 /// The columns of the unbalance-response CSV.

@@ -26,6 +26,9 @@ What it does, each problem solved by both sides and compared number by number:
    loop-at-a-time transfer l_x built here from the exported plant (`system ss --balanced`)
    and the gain file; the MIMO disk margin against a NumPy SVD sweep (and python-control's μ-based one when
    slycot is installed).
+6. Rotors at industrial size (tools/compare/rotor_scale.py): uniform rotors of 100 … 5000
+   elements (time and peak RSS of modes, unbalance, Campbell) and ROSS's compressor_example()
+   Campbell and unbalance response against ROSS. `compare.py --only-scale` runs this part alone.
 
 hydrorotor is timed as a whole command (process start, file parsing, assembly and CSV writing
 included); the Python side is timed inside the interpreter (imports excluded), ROSS including
@@ -347,7 +350,12 @@ def loop_margins(tmp):
 def main():
     if not os.path.exists(BIN):
         sys.exit("build first: cargo build --release")
+    import rotor_scale
+
     with tempfile.TemporaryDirectory() as tmp:
+        if sys.argv[1:] == ["--only-scale"]:
+            rotor_scale.run(BIN, tmp, report)
+            return
         actuator_frf(tmp)
         rotor_modal()
         rotor_campbell(tmp)
@@ -355,6 +363,7 @@ def main():
         exported_plant(tmp)
         support_as_ross_bearing(tmp)
         loop_margins(tmp)
+        rotor_scale.run(BIN, tmp, report)
 
 
 if __name__ == "__main__":

@@ -45,6 +45,7 @@ use super::element::{Disk, Material, ShaftElement};
 use crate::error::fmt_value;
 use crate::error::{Error, Result};
 use crate::rotor::model::{RotorModel, SpeedTerm};
+use crate::rotor::sparse::{Part, SparseRotor, Triplets};
 use faer::Mat;
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -362,8 +363,15 @@ impl FeRotorSpec {
         }
     }
 
-    /// Assemble M, D, G, Q, J_L, the unbalance and the speed-dependent bearing terms.
+    /// Assemble M, D, G, Q, J_L, the unbalance and the speed-dependent bearing terms as a
+    /// dense [`RotorModel`] (through [`FeRotorSpec::assemble_sparse`]; refused by the size
+    /// guard when the dense matrices would not fit in memory).
     pub fn assemble(&self) -> Result<RotorModel> {
+        self.assemble_sparse()?.to_dense()
+    }
+
+    /// Assemble into a [`SparseRotor`]: memory and time O(number of elements).
+    pub fn assemble_sparse(&self) -> Result<SparseRotor> {
         let elements = self.elements()?;
         let n_nodes = elements.len() + 1;
         let f = DOF_PER_NODE * n_nodes;
@@ -381,27 +389,20 @@ impl FeRotorSpec {
                 ))
             }
         };
-        // M, K, G, D dense (f × f each), plus the bearing terms and the validation copies.
-        crate::limits::check_memory(
-            "rotor model",
-            crate::limits::dense_matrices_bytes(f, 6),
-            &format!(
-                "{} shaft elements give {f} coordinates; use fewer (`count`)",
-                elements.len()
-            ),
-        )?;
-        let mut mass = Mat::<f64>::zeros(f, f);
-        let mut stiffness = Mat::<f64>::zeros(f, f);
-        let mut gyroscopic = Mat::<f64>::zeros(f, f);
-        let mut damping = Mat::<f64>::zeros(f, f);
+        let mut t = Triplets::default();
+        let mut last: Option<(ShaftElement, super::element::ElementMatrices)> = None;
         for (k, el) in elements.iter().enumerate() {
-            let em = el.matrices();
+            // runs of identical elements (`count`) share one evaluation of the matrices
+            if last.as_ref().is_none_or(|(e, _)| e != el) {
+                last = Some((*el, el.matrices()));
+            }
+            let em = &last.as_ref().expect("set above").1;
             let o = DOF_PER_NODE * k;
             for i in 0..8 {
                 for j in 0..8 {
-                    mass[(o + i, o + j)] += em.mass[(i, j)];
-                    stiffness[(o + i, o + j)] += em.stiffness[(i, j)];
-                    gyroscopic[(o + i, o + j)] += em.gyroscopic[(i, j)];
+                    t.add(Part::Mass, o + i, o + j, em.mass[(i, j)]);
+                    t.add(Part::Stiffness, o + i, o + j, em.stiffness[(i, j)]);
+                    t.add(Part::Gyroscopic, o + i, o + j, em.gyroscopic[(i, j)]);
                 }
             }
         }
@@ -412,8 +413,8 @@ impl FeRotorSpec {
             let o = DOF_PER_NODE * d.node;
             for i in 0..4 {
                 for j in 0..4 {
-                    mass[(o + i, o + j)] += dm[(i, j)];
-                    gyroscopic[(o + i, o + j)] += dg[(i, j)];
+                    t.add(Part::Mass, o + i, o + j, dm[(i, j)]);
+                    t.add(Part::Gyroscopic, o + i, o + j, dg[(i, j)]);
                 }
             }
         }
@@ -422,8 +423,8 @@ impl FeRotorSpec {
             check_node(&item, p.node)?;
             let m = positive(&item, "mass_kg", p.mass_kg)?;
             let o = DOF_PER_NODE * p.node;
-            mass[(o, o)] += m;
-            mass[(o + 1, o + 1)] += m;
+            t.add(Part::Mass, o, o, m);
+            t.add(Part::Mass, o + 1, o + 1, m);
         }
         let mut speed_terms = Vec::new();
         for (k, b) in self.bearing.iter().enumerate() {
@@ -434,8 +435,8 @@ impl FeRotorSpec {
             match table {
                 BearingTable::Constant(kc, cc) => {
                     for (idx, (i, j)) in [(0, 0), (0, 1), (1, 0), (1, 1)].into_iter().enumerate() {
-                        stiffness[(o + i, o + j)] += kc[idx];
-                        damping[(o + i, o + j)] += cc[idx];
+                        t.add(Part::Stiffness, o + i, o + j, kc[idx]);
+                        t.add(Part::Damping, o + i, o + j, cc[idx]);
                     }
                 }
                 BearingTable::Speeds(speeds_rad_s, ks, cs) => {
@@ -478,18 +479,7 @@ impl FeRotorSpec {
                 ]
             })
             .collect();
-        let model = RotorModel {
-            mass,
-            damping,
-            gyroscopic,
-            stiffness,
-            bearing_jacobian,
-            unbalance,
-            dof_names,
-            speed_terms,
-        };
-        model.validate()?;
-        Ok(model)
+        SparseRotor::from_triplets(f, t, bearing_jacobian, unbalance, dof_names, speed_terms)
     }
 }
 

@@ -1,0 +1,513 @@
+//! The rotor of eq. 22 in sparse form: M, D, G and Q share one compressed-column pattern, so
+//! the dynamic stiffness Z(s) = Q(Ω) + s·P(Ω) + s²·M (P = D + Ω·G) is formed entry by entry in
+//! O(nnz) and factorised by faer's sparse LU with one symbolic analysis for every speed.
+//!
+//! FE matrices are banded (an element couples two neighbouring nodes), so nnz ≈ 48 per node
+//! and everything here — assembly, Z(s), the LU (fill stays inside the band), the solves —
+//! costs O(N) in time and memory. The dense [`RotorModel`] stays the form of small models and
+//! the reference of the tests; [`SparseRotor::from_dense`] and [`SparseRotor::to_dense`]
+//! convert between the two (exactly: the values are copied, never recomputed).
+//!
+//! Speed-dependent bearing terms keep the [`SpeedTerm`] of the dense model (T is f×2, O(N));
+//! their entries T·K_b(Ω)·Tᵀ are added on the pattern positions of the non-zero rows of T.
+
+use super::model::{RotorModel, SpeedTerm};
+use crate::error::{Error, Result};
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use faer::Mat;
+use num_complex::Complex64;
+
+/// Which of the four matrices a triplet belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Part {
+    /// M.
+    Mass,
+    /// D.
+    Damping,
+    /// G (per rad/s).
+    Gyroscopic,
+    /// Q.
+    Stiffness,
+}
+
+/// Triplets (row, column, value, matrix) collected by an assembler; duplicates add up.
+#[derive(Debug, Clone, Default)]
+pub struct Triplets {
+    entries: Vec<(usize, usize, f64, Part)>,
+}
+
+impl Triplets {
+    /// Add `v` at (i, j) of matrix `part` (exact zeros are skipped).
+    pub fn add(&mut self, part: Part, i: usize, j: usize, v: f64) {
+        if v != 0.0 {
+            self.entries.push((i, j, v, part));
+        }
+    }
+}
+
+/// The sparse rotor: values of M, D, G, Q on one pattern, plus J_L, the unbalance, the
+/// coordinate names and the speed-dependent terms of [`RotorModel`].
+#[derive(Debug, Clone)]
+pub struct SparseRotor {
+    n: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    mass: Vec<f64>,
+    damping: Vec<f64>,
+    gyroscopic: Vec<f64>,
+    stiffness: Vec<f64>,
+    /// For each speed term: (pattern position, row a, row b) of every pair of non-zero rows of T.
+    term_slots: Vec<Vec<(usize, usize, usize)>>,
+    /// J_L (2×f).
+    pub bearing_jacobian: Mat<f64>,
+    /// Unbalance distribution (kg·m per coordinate).
+    pub unbalance: Vec<Complex64>,
+    /// Coordinate names.
+    pub dof_names: Vec<String>,
+    /// Speed-dependent bearing terms (T dense f×2).
+    pub speed_terms: Vec<SpeedTerm>,
+}
+
+fn nonzero_rows(t: &Mat<f64>) -> Vec<usize> {
+    (0..t.nrows())
+        .filter(|&i| t[(i, 0)] != 0.0 || t[(i, 1)] != 0.0)
+        .collect()
+}
+
+impl SparseRotor {
+    /// Build from triplets on `n` coordinates. The pattern is the union of the four matrices
+    /// and of the speed terms' blocks, every diagonal entry included (so that Z(s) always has
+    /// a structurally full diagonal).
+    pub fn from_triplets(
+        n: usize,
+        triplets: Triplets,
+        bearing_jacobian: Mat<f64>,
+        unbalance: Vec<Complex64>,
+        dof_names: Vec<String>,
+        speed_terms: Vec<SpeedTerm>,
+    ) -> Result<Self> {
+        if let Some(&(i, j, _, _)) = triplets.entries.iter().find(|e| e.0 >= n || e.1 >= n) {
+            return Err(Error::invalid(
+                "sparse rotor",
+                format!("entry ({i}, {j}) outside the {n}×{n} matrices"),
+            ));
+        }
+        let mut keys: Vec<(usize, usize)> = triplets.entries.iter().map(|e| (e.1, e.0)).collect();
+        keys.extend((0..n).map(|i| (i, i)));
+        let rows_of_terms: Vec<Vec<usize>> = speed_terms.iter().map(|t| nonzero_rows(&t.map)).collect();
+        for rows in &rows_of_terms {
+            for &a in rows {
+                for &b in rows {
+                    keys.push((b, a));
+                }
+            }
+        }
+        keys.sort_unstable();
+        keys.dedup();
+        let mut col_ptr = vec![0usize; n + 1];
+        let mut row_idx = Vec::with_capacity(keys.len());
+        for &(j, i) in &keys {
+            col_ptr[j + 1] += 1;
+            row_idx.push(i);
+        }
+        for j in 0..n {
+            col_ptr[j + 1] += col_ptr[j];
+        }
+        let nnz = row_idx.len();
+        let mut s = SparseRotor {
+            n,
+            col_ptr,
+            row_idx,
+            mass: vec![0.0; nnz],
+            damping: vec![0.0; nnz],
+            gyroscopic: vec![0.0; nnz],
+            stiffness: vec![0.0; nnz],
+            term_slots: Vec::new(),
+            bearing_jacobian,
+            unbalance,
+            dof_names,
+            speed_terms,
+        };
+        for &(i, j, v, part) in &triplets.entries {
+            let p = s.position(i, j).expect("every triplet is in the pattern");
+            let target = match part {
+                Part::Mass => &mut s.mass,
+                Part::Damping => &mut s.damping,
+                Part::Gyroscopic => &mut s.gyroscopic,
+                Part::Stiffness => &mut s.stiffness,
+            };
+            target[p] += v;
+        }
+        s.term_slots = rows_of_terms
+            .iter()
+            .map(|rows| {
+                let mut slots = Vec::with_capacity(rows.len() * rows.len());
+                for &a in rows {
+                    for &b in rows {
+                        slots.push((s.position(a, b).expect("term block is in the pattern"), a, b));
+                    }
+                }
+                slots
+            })
+            .collect();
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// The sparse form of a dense model (entries that are exactly zero are left out).
+    pub fn from_dense(model: &RotorModel) -> Result<Self> {
+        let f = model.n_dof();
+        let mut t = Triplets::default();
+        for j in 0..f {
+            for i in 0..f {
+                t.add(Part::Mass, i, j, model.mass[(i, j)]);
+                t.add(Part::Damping, i, j, model.damping[(i, j)]);
+                t.add(Part::Gyroscopic, i, j, model.gyroscopic[(i, j)]);
+                t.add(Part::Stiffness, i, j, model.stiffness[(i, j)]);
+            }
+        }
+        SparseRotor::from_triplets(
+            f,
+            t,
+            model.bearing_jacobian.clone(),
+            model.unbalance.clone(),
+            model.dof_names.clone(),
+            model.speed_terms.clone(),
+        )
+    }
+
+    /// The dense form (refused by the size guard when the four f×f matrices would not fit).
+    pub fn to_dense(&self) -> Result<RotorModel> {
+        let f = self.n;
+        super::size::check("dense rotor model", super::size::dense_model_bytes(f))?;
+        let mut m = [
+            Mat::<f64>::zeros(f, f),
+            Mat::<f64>::zeros(f, f),
+            Mat::<f64>::zeros(f, f),
+            Mat::<f64>::zeros(f, f),
+        ];
+        for j in 0..f {
+            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
+                let i = self.row_idx[p];
+                m[0][(i, j)] = self.mass[p];
+                m[1][(i, j)] = self.damping[p];
+                m[2][(i, j)] = self.gyroscopic[p];
+                m[3][(i, j)] = self.stiffness[p];
+            }
+        }
+        let [mass, damping, gyroscopic, stiffness] = m;
+        let model = RotorModel {
+            mass,
+            damping,
+            gyroscopic,
+            stiffness,
+            bearing_jacobian: self.bearing_jacobian.clone(),
+            unbalance: self.unbalance.clone(),
+            dof_names: self.dof_names.clone(),
+            speed_terms: self.speed_terms.clone(),
+        };
+        model.validate()?;
+        Ok(model)
+    }
+
+    /// Number of generalised coordinates f.
+    pub fn n_dof(&self) -> usize {
+        self.n
+    }
+
+    /// Stored entries of the common pattern.
+    pub fn nnz(&self) -> usize {
+        self.row_idx.len()
+    }
+
+    /// Index of the coordinate called `name`.
+    pub fn dof_index(&self, name: &str) -> Option<usize> {
+        self.dof_names.iter().position(|n| n == name)
+    }
+
+    fn position(&self, i: usize, j: usize) -> Option<usize> {
+        let (a, b) = (self.col_ptr[j], self.col_ptr[j + 1]);
+        self.row_idx[a..b].binary_search(&i).ok().map(|k| a + k)
+    }
+
+    /// Shapes and finiteness; M symmetric (to 1e-10 of its largest entry) with a positive
+    /// diagonal. (Positive definiteness of a large M is not proven here; the sparse LU of
+    /// the modal shift and of every speed reports a singular pencil.)
+    pub fn validate(&self) -> Result<()> {
+        let f = self.n;
+        for (name, v) in [
+            ("mass", &self.mass),
+            ("damping", &self.damping),
+            ("gyroscopic", &self.gyroscopic),
+            ("stiffness", &self.stiffness),
+        ] {
+            if let Some(p) = v.iter().position(|x| !x.is_finite()) {
+                return Err(Error::invalid(
+                    format!("rotor matrix `{name}`"),
+                    format!("an entry in column {} is {} (not finite)", self.col_of(p), v[p]),
+                ));
+            }
+        }
+        let scale = self
+            .mass
+            .iter()
+            .fold(0.0f64, |a, x| a.max(x.abs()))
+            .max(f64::MIN_POSITIVE);
+        for j in 0..f {
+            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
+                let i = self.row_idx[p];
+                let q = self.position(j, i).map(|q| self.mass[q]).unwrap_or(0.0);
+                if (self.mass[p] - q).abs() > 1e-10 * scale {
+                    return Err(Error::invalid(
+                        "rotor matrix `mass`",
+                        format!(
+                            "is not symmetric: [{i}][{j}] = {} but [{j}][{i}] = {q}",
+                            self.mass[p]
+                        ),
+                    ));
+                }
+            }
+            let d = self.position(j, j).map(|p| self.mass[p]).unwrap_or(0.0);
+            if d <= 0.0 {
+                return Err(Error::invalid(
+                    "rotor matrix `mass`",
+                    format!("diagonal entry [{j}][{j}] = {d}: every coordinate needs inertia"),
+                ));
+            }
+        }
+        if self.bearing_jacobian.nrows() != 2 || self.bearing_jacobian.ncols() != f {
+            return Err(Error::invalid("bearing_jacobian", format!("must be 2×{f}")));
+        }
+        if self.unbalance.len() != f || self.dof_names.len() != f {
+            return Err(Error::invalid(
+                "sparse rotor",
+                format!("unbalance and dof_names need {f} entries"),
+            ));
+        }
+        if self
+            .speed_terms
+            .iter()
+            .any(|t| t.map.nrows() != f || t.map.ncols() != 2)
+        {
+            return Err(Error::invalid(
+                "speed-dependent term",
+                format!("map must be {f}×2"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn col_of(&self, p: usize) -> usize {
+        self.col_ptr.partition_point(|&c| c <= p) - 1
+    }
+
+    /// Values of Z(s) = Q(Ω) + s·P(Ω) + s²·M on the pattern, at Laplace variable `s` and spin
+    /// speed `speed_rad_s`.
+    pub fn dynamic_stiffness_values(&self, s: Complex64, speed_rad_s: f64) -> Vec<Complex64> {
+        let s2 = s * s;
+        let mut z: Vec<Complex64> = (0..self.nnz())
+            .map(|p| {
+                let pv = self.damping[p] + speed_rad_s * self.gyroscopic[p];
+                self.stiffness[p] + s * pv + s2 * self.mass[p]
+            })
+            .collect();
+        for (t, slots) in self.speed_terms.iter().zip(&self.term_slots) {
+            let k = t.stiffness_at(speed_rad_s);
+            let c = t.damping_at(speed_rad_s);
+            for &(p, a, b) in slots {
+                let ta = [t.map[(a, 0)], t.map[(a, 1)]];
+                let tb = [t.map[(b, 0)], t.map[(b, 1)]];
+                let quad = |m: [f64; 4]| {
+                    ta[0] * (m[0] * tb[0] + m[1] * tb[1]) + ta[1] * (m[2] * tb[0] + m[3] * tb[1])
+                };
+                z[p] += quad(k) + s * quad(c);
+            }
+        }
+        z
+    }
+
+    /// y = Z x for values `z` on the pattern (from [`SparseRotor::dynamic_stiffness_values`]).
+    pub fn apply_values(&self, z: &[Complex64], x: &[Complex64]) -> Vec<Complex64> {
+        let mut y = vec![Complex64::new(0.0, 0.0); self.n];
+        for j in 0..self.n {
+            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
+                y[self.row_idx[p]] += z[p] * x[j];
+            }
+        }
+        y
+    }
+
+    /// y = (α·M + β·P(Ω)) x for complex α, β (used by the shift-invert operator).
+    pub fn apply_mass_damping(
+        &self,
+        alpha: Complex64,
+        beta: Complex64,
+        speed_rad_s: f64,
+        x: &[Complex64],
+        y: &mut [Complex64],
+    ) {
+        y.iter_mut().for_each(|v| *v = Complex64::new(0.0, 0.0));
+        for j in 0..self.n {
+            let xj = x[j];
+            if xj == Complex64::new(0.0, 0.0) {
+                continue;
+            }
+            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
+                let pv = self.damping[p] + speed_rad_s * self.gyroscopic[p];
+                y[self.row_idx[p]] += (alpha * self.mass[p] + beta * pv) * xj;
+            }
+        }
+        for (t, slots) in self.speed_terms.iter().zip(&self.term_slots) {
+            let c = t.damping_at(speed_rad_s);
+            for &(_, a, b) in slots {
+                let v = t.map[(a, 0)] * (c[0] * t.map[(b, 0)] + c[1] * t.map[(b, 1)])
+                    + t.map[(a, 1)] * (c[2] * t.map[(b, 0)] + c[3] * t.map[(b, 1)]);
+                y[a] += beta * v * x[b];
+            }
+        }
+    }
+
+    /// ‖·‖₁-like scales (largest absolute column sums) of M, P(Ω) and Q(Ω), for backward errors.
+    pub fn norms_at(&self, speed_rad_s: f64) -> [f64; 3] {
+        let mut out = [0.0f64; 3];
+        let mut col = [0.0f64; 3];
+        for j in 0..self.n {
+            col.iter_mut().for_each(|c| *c = 0.0);
+            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
+                col[0] += self.mass[p].abs();
+                col[1] += (self.damping[p] + speed_rad_s * self.gyroscopic[p]).abs();
+                col[2] += self.stiffness[p].abs();
+            }
+            for k in 0..3 {
+                out[k] = out[k].max(col[k]);
+            }
+        }
+        for t in &self.speed_terms {
+            let tn = (0..self.n)
+                .map(|i| t.map[(i, 0)].abs() + t.map[(i, 1)].abs())
+                .fold(0.0, f64::max);
+            let k = t.stiffness_at(speed_rad_s);
+            let c = t.damping_at(speed_rad_s);
+            out[1] += tn * tn * c.iter().map(|v| v.abs()).sum::<f64>();
+            out[2] += tn * tn * k.iter().map(|v| v.abs()).sum::<f64>();
+        }
+        out
+    }
+
+    /// The symbolic pattern as faer's type (cheap copy of the index arrays).
+    pub fn symbolic(&self) -> Result<SymbolicSparseColMat<usize>> {
+        Ok(SymbolicSparseColMat::new_checked(
+            self.n,
+            self.n,
+            self.col_ptr.clone(),
+            None,
+            self.row_idx.clone(),
+        ))
+    }
+}
+
+/// A sparse LU of Z(s) that reuses one symbolic analysis (fill-reducing ordering) for every
+/// s and speed: the numeric factorisation and the solves are O(nnz(L+U)).
+pub struct ZSolver<'a> {
+    model: &'a SparseRotor,
+    symbolic: SymbolicSparseColMat<usize>,
+    lu_symbolic: SymbolicLu<usize>,
+}
+
+/// Z(s) factorised at one (s, speed).
+pub struct ZFactor {
+    lu: Lu<usize, Complex64>,
+}
+
+impl<'a> ZSolver<'a> {
+    /// Analyse the pattern of `model` once.
+    pub fn new(model: &'a SparseRotor) -> Result<Self> {
+        let symbolic = model.symbolic()?;
+        let lu_symbolic = SymbolicLu::try_new(symbolic.as_ref())
+            .map_err(|e| Error::numerical("sparse LU", format!("symbolic analysis failed: {e:?}")))?;
+        Ok(ZSolver {
+            model,
+            symbolic,
+            lu_symbolic,
+        })
+    }
+
+    /// Factorise Z(s) at spin `speed_rad_s`; `what` names the analysis in errors.
+    pub fn factor(&self, s: Complex64, speed_rad_s: f64, what: &str) -> Result<ZFactor> {
+        let z = SparseColMat::new(
+            self.symbolic.clone(),
+            self.model.dynamic_stiffness_values(s, speed_rad_s),
+        );
+        let lu = Lu::try_new_with_symbolic(self.lu_symbolic.clone(), z.as_ref()).map_err(|e| {
+            Error::numerical(
+                what,
+                format!(
+                    "Z(s) = Q + sP + s²M is singular at s = {s:.6e} 1/s, speed {:.6} Hz ({e:?})",
+                    speed_rad_s / (2.0 * std::f64::consts::PI)
+                ),
+            )
+        })?;
+        Ok(ZFactor { lu })
+    }
+}
+
+impl ZFactor {
+    /// Solve Z x = b in place; `false` if the result is not finite (a numerically singular Z).
+    pub fn solve_in_place(&self, b: &mut [Complex64]) -> bool {
+        use faer::linalg::solvers::SolveCore;
+        let n = b.len();
+        let mut m = faer::MatMut::from_column_major_slice_mut(b, n, 1);
+        self.lu.solve_in_place_with_conj(faer::Conj::No, m.as_mut());
+        b.iter().all(|c| c.re.is_finite() && c.im.is_finite())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 3-coordinate model with a speed term: Z values equal the dense Z(s) entry by entry
+    /// (same arithmetic up to the order of additions: 1e-14 relative).
+    #[test]
+    fn dynamic_stiffness_matches_dense() {
+        let m = faer::mat![[2.0, 0.1, 0.0], [0.1, 1.0, 0.0], [0.0, 0.0, 3.0]];
+        let d = faer::mat![[0.5, 0.0, 0.0], [0.0, 0.2, 0.0], [0.0, 0.0, 0.1]];
+        let g = faer::mat![[0.0, 0.3, 0.0], [-0.3, 0.0, 0.0], [0.0, 0.0, 0.0]];
+        let k = faer::mat![[10.0, -2.0, 0.0], [-2.0, 8.0, -1.0], [0.0, -1.0, 5.0]];
+        let bj = faer::mat![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let mut dense = RotorModel::new(
+            m,
+            d,
+            g,
+            k,
+            bj,
+            vec![Complex64::new(1e-3, 0.0); 3],
+            vec!["x0".into(), "y0".into(), "q".into()],
+        )
+        .unwrap();
+        let mut map = Mat::<f64>::zeros(3, 2);
+        map[(1, 0)] = 1.0;
+        map[(2, 1)] = 0.5;
+        dense.speed_terms.push(SpeedTerm {
+            name: "b".into(),
+            map,
+            speeds_rad_s: vec![0.0, 100.0],
+            stiffness: vec![[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 8.0]],
+            damping: vec![[0.1, 0.2, 0.3, 0.4], [0.5, 0.6, 0.7, 0.8]],
+        });
+        let sp = SparseRotor::from_dense(&dense).unwrap();
+        let s = Complex64::new(-0.3, 7.0);
+        let zd = dense.dynamic_stiffness(s, 40.0);
+        let zs = sp.dynamic_stiffness_values(s, 40.0);
+        for j in 0..3 {
+            for p in sp.col_ptr[j]..sp.col_ptr[j + 1] {
+                let i = sp.row_idx[p];
+                assert!((zs[p] - zd[(i, j)]).norm() <= 1e-14 * zd[(i, j)].norm().max(1.0));
+            }
+        }
+        let back = sp.to_dense().unwrap();
+        assert_eq!(back.stiffness_at(40.0), dense.stiffness_at(40.0));
+        assert_eq!(back.mass, dense.mass);
+    }
+}

@@ -1,0 +1,155 @@
+//! The few modes of a large rotor (eq. 22 with h = 0) nearest a shift σ, by shift-and-invert
+//! Krylov–Schur ([`super::krylov`]) on the linearised pencil
+//!
+//! A z = λ B z,  A = [[0, I], [−Q, −P]],  B = [[I, 0], [0, M]],  z = [φ; λφ],
+//!
+//! with S = (A − σB)⁻¹B applied through one sparse LU of Z(σ) = Q + σP + σ²M (f×f, not 2f×2f):
+//! for x = [x₁; x₂], u = −Z(σ)⁻¹((P + σM)x₁ + Mx₂) and S x = [u; x₁ + σu]. The eigenvalues
+//! θ of S largest in modulus are λ = σ + 1/θ nearest σ. σ = 0 gives the modes of lowest
+//! |λ| (for a lightly damped rotor, the lowest frequencies); σ = i·2πf the modes nearest f.
+//!
+//! Every returned mode carries its backward error for the quadratic problem (computed with
+//! the matrices themselves, not from the Krylov recurrence). Cost: one LU of Z(σ) (O(N) for
+//! a banded FE rotor) and a few dozen solves and orthogonalisations of 2f-vectors per mode.
+
+use super::krylov::{largest_eigenpairs, KrylovOptions};
+use super::modal::{backward_error, build_mode, whirl_probes_of, Mode};
+use super::sparse::{SparseRotor, ZSolver};
+use crate::error::{Error, Result};
+use num_complex::Complex64;
+use std::f64::consts::PI;
+
+type C = Complex64;
+
+/// Which modes to compute.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ModeTarget {
+    /// Lowest |λ| (σ = 0; a small imaginary shift if Q(Ω) is singular).
+    Lowest,
+    /// Nearest a frequency, Hz (σ = i·2π·f).
+    NearHz(f64),
+}
+
+/// Eigenvalues of S requested for `n_modes` modes: conjugate pairs and a few overdamped
+/// (real) eigenvalues take slots too.
+fn wanted_eigenvalues(n_modes: usize, target: ModeTarget) -> usize {
+    match target {
+        ModeTarget::Lowest => 2 * n_modes + 4,
+        ModeTarget::NearHz(_) => n_modes + 4,
+    }
+}
+
+/// Krylov options for `n_modes` modes (also used by the size guard).
+pub fn options_for(n_modes: usize, target: ModeTarget) -> KrylovOptions {
+    KrylovOptions::new(wanted_eigenvalues(n_modes, target))
+}
+
+/// The `n_modes` underdamped modes (Im λ > 0) nearest the target at spin `speed`
+/// (`units::Hz` or `units::RadPerS`), sorted by damped frequency. Fewer are returned only when
+/// the model has fewer.
+pub fn modes_sparse(
+    model: &SparseRotor,
+    speed: impl Into<crate::units::RadPerS>,
+    n_modes: usize,
+    target: ModeTarget,
+) -> Result<Vec<Mode>> {
+    let speed_rad_s = speed.into().0;
+    if !speed_rad_s.is_finite() {
+        return Err(Error::invalid(
+            "speed",
+            format!("{speed_rad_s} rad/s is not finite"),
+        ));
+    }
+    if n_modes == 0 {
+        return Err(Error::invalid("modes", "need at least one mode"));
+    }
+    let f = model.n_dof();
+    let norms = model.norms_at(speed_rad_s);
+    let solver = ZSolver::new(model)?;
+    let mut sigma = match target {
+        ModeTarget::Lowest => C::new(0.0, 0.0),
+        ModeTarget::NearHz(hz) => {
+            if !hz.is_finite() {
+                return Err(Error::invalid("shift", format!("{hz} Hz is not finite")));
+            }
+            C::new(0.0, 2.0 * PI * hz)
+        }
+    };
+    let mut factor = solver.factor(sigma, speed_rad_s, "sparse modal analysis");
+    let singular = match &factor {
+        Err(_) => true,
+        Ok(fz) => {
+            let mut probe = vec![C::new(1.0, 0.0); f];
+            !fz.solve_in_place(&mut probe)
+        }
+    };
+    if singular && target == ModeTarget::Lowest {
+        // a free rotor: Q(Ω) singular; shift by 1e-3 of the scale √(‖Q‖/‖M‖) along iω
+        sigma = C::new(0.0, 1e-3 * (norms[2] / norms[0]).sqrt().max(1.0));
+        factor = solver.factor(sigma, speed_rad_s, "sparse modal analysis");
+    }
+    let factor = factor?;
+    let probes = whirl_probes_of(&model.dof_names);
+    let mut n_wanted = wanted_eigenvalues(n_modes, target);
+    loop {
+        let mut opts = KrylovOptions::new(n_wanted.min(2 * f - 1));
+        opts.basis = opts.basis.min(2 * f);
+        if opts.n_wanted >= opts.basis {
+            opts.n_wanted = opts.basis - 1;
+        }
+        let mut t1 = vec![C::new(0.0, 0.0); f];
+        let mut t2 = vec![C::new(0.0, 0.0); f];
+        let mut apply = |x: &[C], y: &mut [C]| -> Result<()> {
+            let (x1, x2) = x.split_at(f);
+            model.apply_mass_damping(sigma, C::new(1.0, 0.0), speed_rad_s, x1, &mut t1);
+            model.apply_mass_damping(C::new(1.0, 0.0), C::new(0.0, 0.0), speed_rad_s, x2, &mut t2);
+            let (y1, y2) = y.split_at_mut(f);
+            for i in 0..f {
+                y1[i] = -(t1[i] + t2[i]);
+            }
+            if !factor.solve_in_place(y1) {
+                return Err(Error::numerical(
+                    "sparse modal analysis",
+                    format!("Z(σ) is numerically singular at σ = {sigma:.6e} (an eigenvalue at the shift)"),
+                ));
+            }
+            for i in 0..f {
+                y2[i] = x1[i] + sigma * y1[i];
+            }
+            Ok(())
+        };
+        let mut rng = crate::rng::Xoshiro256::seed_from_u64(11);
+        let start: Vec<C> = (0..2 * f).map(|_| C::new(rng.normal(), rng.normal())).collect();
+        let pairs = largest_eigenpairs(2 * f, &mut apply, start, &opts)?;
+        let lam_scale = pairs
+            .iter()
+            .map(|p| (sigma + 1.0 / p.value).norm())
+            .fold(0.0, f64::max)
+            .max(1e-300);
+        let mut modes = Vec::new();
+        for p in &pairs {
+            let lam = sigma + 1.0 / p.value;
+            if lam.im <= 1e-9 * lam_scale {
+                continue;
+            }
+            let shape: Vec<C> = p.vector[..f].to_vec();
+            let z = model.dynamic_stiffness_values(lam, speed_rad_s);
+            let r = model.apply_values(&z, &shape);
+            let residual = backward_error(&r, &shape, lam, norms);
+            modes.push(build_mode(&probes, &model.bearing_jacobian, lam, shape, residual));
+        }
+        modes.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
+        let exhausted = opts.n_wanted + 1 >= 2 * f;
+        if modes.len() >= n_modes || exhausted {
+            if let ModeTarget::NearHz(hz) = target {
+                modes.sort_by(|a, b| (a.freq_hz - hz).abs().total_cmp(&(b.freq_hz - hz).abs()));
+                modes.truncate(n_modes);
+                modes.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
+            } else {
+                modes.truncate(n_modes);
+            }
+            return Ok(modes);
+        }
+        n_wanted *= 2;
+    }
+}

@@ -1,0 +1,188 @@
+//! The sparse path against the dense reference (issue 11): modes by shift-invert
+//! Krylov–Schur and the unbalance response by sparse LU agree with the dense eigen-
+//! decomposition and dense LU to 1e-9 on every mode both find, each mode with a small
+//! backward error; the size guard refuses a dense model that cannot fit.
+//!
+//! Tolerance 1e-9 (relative): both paths are backward stable, so their eigenvalues differ by
+//! about cond(λ)·1e-16; the Krylov pairs are converged to a relative residual of 1e-12 on the
+//! shift-inverted operator, which bounds their eigenvalue error near 1e-12 for these
+//! well-separated, nearly normal modes. 1e-9 leaves that margin and still fails on any
+//! assembly or linearisation error (those show at 1e-3 or worse).
+use hydrorotor::progress::NoProgress;
+use hydrorotor::rotor::fe::{uniform_rotor, FeRotorSpec};
+use hydrorotor::rotor::modal::{mac, modes_at};
+use hydrorotor::rotor::sparse_modal::{modes_sparse, ModeTarget};
+use hydrorotor::rotor::unbalance::{
+    node_probe, node_probe_sparse, unbalance_response, unbalance_response_sparse,
+};
+use hydrorotor::rotor::SparseRotor;
+use hydrorotor::units::RadPerS;
+use std::f64::consts::PI;
+
+fn models(n: usize) -> (FeRotorSpec, SparseRotor) {
+    let spec = uniform_rotor(n);
+    let sparse = spec.assemble_sparse().unwrap();
+    (spec, sparse)
+}
+
+#[test]
+fn sparse_modes_match_dense() {
+    let (spec, sp) = models(25);
+    let dense = spec.assemble().unwrap();
+    assert_eq!(sp.n_dof(), 104);
+    for speed_rad_s in [0.0, 800.0, 3000.0] {
+        let d = modes_at(&dense, RadPerS(speed_rad_s)).unwrap();
+        let s = modes_sparse(&sp, RadPerS(speed_rad_s), 12, ModeTarget::Lowest).unwrap();
+        assert_eq!(s.len(), 12);
+        for (k, (a, b)) in d.iter().zip(&s).enumerate() {
+            let rel = (a.eigenvalue() - b.eigenvalue()).norm() / a.eigenvalue().norm();
+            assert!(
+                rel < 1e-9,
+                "speed {speed_rad_s}: mode {k} {} vs {} ({rel:e})",
+                a.freq_hz,
+                b.freq_hz
+            );
+            // Krylov pairs converge to 1e-12 relative on S = (A − σB)⁻¹B; mapped back to the
+            // quadratic, the backward error grows by the conditioning of that map (measured
+            // 2e-12 here, up to 1.2e-10 on 404 coordinates); 1e-9 still fails on any wrong
+            // pencil or shape (those give ≥ 1e-6)
+            assert!(b.residual < 1e-9, "mode {k} residual {:e}", b.residual);
+            assert!(a.residual < 1e-9, "dense mode {k} residual {:e}", a.residual);
+            assert!(mac(&a.shape, &b.shape) > 1.0 - 1e-9, "mode {k} MAC");
+            assert_eq!(a.whirl, b.whirl);
+        }
+    }
+}
+
+/// Isotropic bearings at rest: every frequency is double (forward = backward). A single
+/// Krylov sequence sees one vector of each 2-dimensional eigenspace; the locked restart
+/// from a fresh direction must find the second copy, so sparse lists both, as dense does.
+#[test]
+fn double_eigenvalues_at_rest_are_found_twice() {
+    let mut spec = uniform_rotor(20);
+    for b in &mut spec.bearing {
+        b.k_yy_n_m = b.k_xx_n_m.clone();
+    }
+    let sp = spec.assemble_sparse().unwrap();
+    let d = modes_at(&spec.assemble().unwrap(), RadPerS(0.0)).unwrap();
+    let s = modes_sparse(&sp, RadPerS(0.0), 8, ModeTarget::Lowest).unwrap();
+    for k in 0..8 {
+        let rel = (d[k].eigenvalue() - s[k].eigenvalue()).norm() / d[k].eigenvalue().norm();
+        assert!(rel < 1e-9, "mode {k}: {} vs {}", d[k].freq_hz, s[k].freq_hz);
+    }
+    assert!((s[0].freq_hz - s[1].freq_hz).abs() < 1e-9 * s[0].freq_hz);
+}
+
+/// Modes near a shift: the 4 modes nearest 400 Hz are the dense modes nearest 400 Hz.
+#[test]
+fn modes_near_a_shift() {
+    let (spec, sp) = models(30);
+    let w = 1500.0;
+    let mut d = modes_at(&spec.assemble().unwrap(), RadPerS(w)).unwrap();
+    d.sort_by(|a, b| (a.freq_hz - 400.0).abs().total_cmp(&(b.freq_hz - 400.0).abs()));
+    d.truncate(4);
+    d.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
+    let s = modes_sparse(&sp, RadPerS(w), 4, ModeTarget::NearHz(400.0)).unwrap();
+    for (a, b) in d.iter().zip(&s) {
+        let rel = (a.eigenvalue() - b.eigenvalue()).norm() / a.eigenvalue().norm();
+        assert!(rel < 1e-9, "{} vs {}", a.freq_hz, b.freq_hz);
+    }
+}
+
+#[test]
+fn sparse_unbalance_matches_dense() {
+    let (spec, sp) = models(40);
+    let dense = spec.assemble().unwrap();
+    let speeds: Vec<f64> = (0..60).map(|k| 0.5 + k as f64 * 3.1).collect();
+    let pd = node_probe(&dense, "13").unwrap();
+    let ps = node_probe_sparse(&sp, "13").unwrap();
+    let a = unbalance_response(&dense, &pd, &speeds, &NoProgress).unwrap();
+    let b = unbalance_response_sparse(&sp, &ps, &speeds, &NoProgress).unwrap();
+    for (p, q) in a.iter().zip(&b) {
+        let scale = p.x.norm() + p.y.norm();
+        assert!(
+            (p.x - q.x).norm() + (p.y - q.y).norm() < 1e-9 * scale,
+            "at {} Hz",
+            p.speed_hz
+        );
+    }
+}
+
+/// Speed-dependent, cross-coupled bearing tables go through the same pattern positions.
+#[test]
+fn speed_tables_match_dense() {
+    let text = r#"
+actuator_node = 12
+[[material]]
+name = "steel"
+density_kg_m3 = 7810.0
+youngs_modulus_pa = 211e9
+poisson_ratio = 0.3
+[[shaft]]
+length_m = 0.1
+outer_diameter_m = 0.05
+inner_diameter_m = 0.0
+material = "steel"
+count = 12
+[[disk]]
+node = 6
+mass_kg = 20.0
+ip_kg_m2 = 0.4
+id_kg_m2 = 0.2
+[[bearing]]
+node = 0
+speeds_hz = [0.0, 100.0]
+k_xx_n_m = [1e6, 2e6]
+k_xy_n_m = [0.0, 3e5]
+k_yx_n_m = [0.0, -3e5]
+k_yy_n_m = [1.5e6, 2.5e6]
+c_xx_ns_m = [100.0, 400.0]
+c_yy_ns_m = 300.0
+[[bearing]]
+node = 12
+k_xx_n_m = 1e6
+k_yy_n_m = 1e6
+c_xx_ns_m = 50.0
+c_yy_ns_m = 50.0
+[[unbalance]]
+node = 6
+magnitude_kg_m = 1e-4
+phase_deg = 0.0
+"#;
+    let spec: FeRotorSpec = toml::from_str(text).unwrap();
+    let dense = spec.assemble().unwrap();
+    let sp = spec.assemble_sparse().unwrap();
+    for hz in [0.0, 37.0, 150.0] {
+        let w = 2.0 * PI * hz;
+        let d = modes_at(&dense, RadPerS(w)).unwrap();
+        let s = modes_sparse(&sp, RadPerS(w), 6, ModeTarget::Lowest).unwrap();
+        for (a, b) in d.iter().zip(&s) {
+            let rel = (a.eigenvalue() - b.eigenvalue()).norm() / a.eigenvalue().norm();
+            assert!(rel < 1e-9, "{hz} Hz: {} vs {}", a.freq_hz, b.freq_hz);
+        }
+    }
+    let speeds = [5.0, 50.0, 120.0];
+    let a = unbalance_response(&dense, &node_probe(&dense, "6").unwrap(), &speeds, &NoProgress).unwrap();
+    let b =
+        unbalance_response_sparse(&sp, &node_probe_sparse(&sp, "6").unwrap(), &speeds, &NoProgress).unwrap();
+    for (p, q) in a.iter().zip(&b) {
+        assert!((p.x - q.x).norm() + (p.y - q.y).norm() < 1e-9 * (p.x.norm() + p.y.norm()));
+    }
+    // dense → sparse → dense is exact
+    let back = SparseRotor::from_dense(&dense).unwrap().to_dense().unwrap();
+    assert_eq!(back.stiffness_at(300.0), dense.stiffness_at(300.0));
+}
+
+/// Item 6: a 20 000-element rotor (80 004 coordinates) assembles sparse in O(N) memory,
+/// while its dense form (4 × 51 GB) is refused before allocation with an error that says so.
+#[test]
+fn size_guard_refuses_dense_giant() {
+    let spec = uniform_rotor(20_000);
+    let sp = spec.assemble_sparse().unwrap();
+    assert_eq!(sp.n_dof(), 80_004);
+    let err = spec.assemble().unwrap_err().to_string();
+    assert!(
+        err.contains("too large for this machine") && err.contains("GiB"),
+        "{err}"
+    );
+}
