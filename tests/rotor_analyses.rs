@@ -93,7 +93,10 @@ fn campbell_tracks_through_crossings() {
     for k in 0..speeds.len() {
         let truth = modes_at(&m, hydrorotor::units::Hz(speeds[k])).unwrap();
         for md in truth.iter().take(6) {
-            let listed = (0..c.tracks.len()).any(|t| c.mode_at(t, k).is_some_and(|x| (x.freq_hz - md.freq_hz).abs() <= 1e-9 * md.freq_hz));
+            let listed = (0..c.tracks.len()).any(|t| {
+                c.mode_at(t, k)
+                    .is_some_and(|x| (x.freq_hz - md.freq_hz).abs() <= 1e-9 * md.freq_hz)
+            });
             assert!(listed, "{} Hz at {} Hz not on any track", md.freq_hz, speeds[k]);
         }
     }
@@ -120,7 +123,10 @@ fn campbell_tracks_through_crossings() {
     }
     let csv = c.to_csv_string();
     assert!(csv.starts_with("speed_hz,mode,freq_hz,damping_ratio,log_dec,whirl\n"));
-    assert_eq!(csv.lines().count(), 1 + c.tracks.iter().map(Vec::len).sum::<usize>());
+    assert_eq!(
+        csv.lines().count(),
+        1 + c.tracks.iter().map(Vec::len).sum::<usize>()
+    );
 }
 
 /// Critical speeds from the 1× crossings, found by linear interpolation on a 1 Hz grid:

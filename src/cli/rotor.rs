@@ -460,7 +460,7 @@ fn unbalance_cmd(a: UnbalanceArgs) -> anyhow::Result<()> {
             Loaded::Dense(m) => unbalance_response(m, &probe, &[s], none)?,
             Loaded::Sparse(m) => unbalance_response_sparse(m, &probe, &[s], none)?,
         }[0]
-            .major_m())
+        .major_m())
     };
     let verdict = super::common::report_sweep(
         &speeds,

@@ -16,6 +16,7 @@ use super::sparse::SparseRotor;
 use super::sparse_modal::{modes_sparse, ModeTarget};
 use crate::error::{Error, Result};
 use crate::progress::Progress;
+use num_complex::Complex64;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -110,12 +111,54 @@ pub fn campbell_sparse(
     let per_speed: Vec<Vec<Mode>> = speeds_hz
         .par_iter()
         .map(|&s| {
-            let m = modes_sparse(model, crate::units::Hz(s), n_modes + SPARE_MODES, ModeTarget::Lowest)?;
+            let m = modes_sparse(
+                model,
+                crate::units::Hz(s),
+                n_modes + SPARE_MODES,
+                ModeTarget::Lowest,
+            )?;
             progress.inc(1);
             Ok(m)
         })
         .collect::<Result<_>>()?;
     track(speeds_hz, per_speed, n_modes, SolverPath::Sparse)
+}
+
+/// Modes whose frequencies agree to this (relative) are one double root.
+const DOUBLE_ROOT_RTOL: f64 = 1e-6;
+
+/// The fraction of `v`'s squared norm in the span of `basis` (the MAC generalised to a
+/// plane: 1 when `v` lies in it), by modified Gram–Schmidt; directions already spanned to
+/// 1e-8 relative are skipped.
+fn subspace_mac(basis: &[&[Complex64]], v: &[Complex64]) -> f64 {
+    let vv: f64 = v.iter().map(|x| x.norm_sqr()).sum();
+    if vv == 0.0 {
+        return 0.0;
+    }
+    let mut q: Vec<Vec<Complex64>> = Vec::with_capacity(basis.len());
+    for b in basis {
+        let mut w = b.to_vec();
+        let bb: f64 = w.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+        for qi in &q {
+            let d: Complex64 = qi.iter().zip(&w).map(|(x, y)| x.conj() * y).sum();
+            w.iter_mut().zip(qi).for_each(|(y, x)| *y -= d * x);
+        }
+        let n: f64 = w.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt();
+        if n > 1e-8 * bb {
+            w.iter_mut().for_each(|y| *y /= n);
+            q.push(w);
+        }
+    }
+    q.iter()
+        .map(|qi| {
+            qi.iter()
+                .zip(v)
+                .map(|(x, y)| x.conj() * y)
+                .sum::<Complex64>()
+                .norm_sqr()
+        })
+        .sum::<f64>()
+        / vv
 }
 
 /// Link the modes of neighbouring speeds into tracks: greedy assignment by decreasing MAC
@@ -139,8 +182,20 @@ fn track(speeds_hz: &[f64], per_speed: Vec<Vec<Mode>>, n_modes: usize, path: Sol
         let mut pairs = Vec::with_capacity(active.len() * cand.len());
         for (a, &t) in active.iter().enumerate() {
             let last = tracks[t].last().expect("tracks are never empty");
+            // At a double root (an isotropic rotor at rest) the solver's two eigenvectors are
+            // any basis of the pair's plane, possibly nearly parallel: compare with the plane.
+            let cluster: Vec<&[Complex64]> = active
+                .iter()
+                .map(|&u| tracks[u].last().expect("tracks are never empty"))
+                .filter(|o| (o.freq_hz - last.freq_hz).abs() <= DOUBLE_ROOT_RTOL * last.freq_hz.abs())
+                .map(|o| o.shape.as_slice())
+                .collect();
             for (c, m) in cand.iter().enumerate() {
-                let mac_v = mac(&last.shape, &m.shape);
+                let mac_v = if cluster.len() > 1 {
+                    subspace_mac(&cluster, &m.shape)
+                } else {
+                    mac(&last.shape, &m.shape)
+                };
                 if mac_v >= MAC_MIN {
                     let df = (m.freq_hz - last.freq_hz).abs() / last.freq_hz.abs().max(1e-300);
                     pairs.push((mac_v, -df, a, c));
