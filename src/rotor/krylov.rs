@@ -20,6 +20,9 @@ use num_complex::Complex64;
 
 type C = Complex64;
 
+/// The operator S of the iteration: `apply(x, y)` sets y = S x (and may fail).
+pub type ApplyOp<'a> = dyn FnMut(&[C], &mut [C]) -> Result<()> + 'a;
+
 /// A converged Ritz pair of S.
 #[derive(Debug, Clone)]
 pub struct RitzPair {
@@ -197,7 +200,7 @@ fn verified(previous: &mut Option<Vec<C>>, pairs: &[(C, Vec<C>, f64)]) -> bool {
 /// length `n` (`apply(x, y)` sets y = S x and may fail), from the start vector `start`.
 pub fn largest_eigenpairs(
     n: usize,
-    apply: &mut dyn FnMut(&[C], &mut [C]) -> Result<()>,
+    apply: &mut ApplyOp<'_>,
     start: Vec<C>,
     o: &KrylovOptions,
 ) -> Result<Vec<RitzPair>> {
