@@ -546,12 +546,21 @@ fn class11_messages() {
 fn class12_limits() {
     let text = std::fs::read_to_string(example("rotor-friswell-5-9-1.toml")).unwrap();
     let f = dir().join("c12.toml");
-    // 1500 elements (f = 6004): the dense eigen-decomposition would need 6.4 GiB. (2000, the
-    // issue's case, is refused the same way but assembles a 2 GB model first.)
+    // 1500 elements (f = 6004): the dense eigen-decomposition would need 6.4 GiB, refused
+    // before allocation with the way out named (`--solver auto` takes the sparse path).
     std::fs::write(&f, regex_free_replace(&text, "count", "1500")).unwrap();
     refused(
-        &["rotor", "modal", "--model", &s(&f), "--speed-hz", "0"],
-        &["memory", "GiB", "fewer shaft elements"],
+        &[
+            "rotor",
+            "modal",
+            "--model",
+            &s(&f),
+            "--speed-hz",
+            "0",
+            "--solver",
+            "dense",
+        ],
+        &["memory", "GiB", "--solver sparse"],
     );
     // An hour at 250 Hz is within the limits (9e5 revolutions): accepted, then streamed (not
     // run here); 1e6 revolutions is the stated maximum.
