@@ -578,3 +578,111 @@ fn class12_limits() {
         &["--duration-s", "1e6"],
     );
 }
+
+// 13. ROSS rotor files (issue 16): a bad value in a file ROSS saved is refused in one line
+// naming the file, ROSS's element and ROSS's field; a refusal leaves the outputs as they were.
+#[test]
+fn class13_ross_files() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ross/rotor_tapered.toml");
+    let text = std::fs::read_to_string(&src).unwrap();
+    let cases: [(&str, &str, &str, &[&str]); 8] = [
+        (
+            "L = 0.2\n",
+            "L = -0.2\n",
+            "c13-len.toml",
+            &["ShaftElement_", "`L` = -0.2", "> 0"],
+        ),
+        (
+            "L = 0.2\n",
+            "L = nan\n",
+            "c13-nan.toml",
+            &["ShaftElement_", "`L` = NaN", "1e15"],
+        ),
+        (
+            "odl = 0.05\n",
+            "odl = 0.005\n",
+            "c13-bore.toml",
+            &["`idl` = 0.01", "`odl` = 0.005"],
+        ),
+        (
+            "rho = 7810.0\n",
+            "rho = 0.0\n",
+            "c13-rho.toml",
+            &["`material`", "`rho` = 0"],
+        ),
+        (
+            "kxx = [ 20000000.0,]",
+            "kxx = [ 1e308,]",
+            "c13-kxx.toml",
+            &["BearingElement_Bearing 0", "`kxx`[0] = 1e308"],
+        ),
+        (
+            "kxx = [ 20000000.0,]",
+            "kxx = [ \"stiff\",]",
+            "c13-kstr.toml",
+            &["BearingElement_Bearing 0", "`kxx`[0]", "not a number"],
+        ),
+        (
+            "n = 2\nm = 20.0",
+            "n = 12\nm = 20.0",
+            "c13-disk.toml",
+            &["DiskElement_Disk 0", "`n` = 12", "beyond the shaft"],
+        ),
+        (
+            "[\"BearingElement_Bearing 1\"]",
+            "[\"MagneticBearingElement_Bearing 1\"]",
+            "c13-mag.toml",
+            &["MagneticBearingElement_Bearing 1", "magnetic bearing"],
+        ),
+    ];
+    let out = sentinel("c13-out.csv");
+    for (from, to, name, needles) in cases {
+        assert!(text.contains(from), "{name}: `{from}` not in the ROSS file");
+        let f = dir().join(name);
+        std::fs::write(&f, text.replacen(from, to, 1)).unwrap();
+        let mut want = vec![name];
+        want.extend_from_slice(needles);
+        refused(&["rotor", "modal", "--model", &s(&f), "--speed-hz", "10"], &want);
+        refused(
+            &[
+                "rotor",
+                "campbell",
+                "--model",
+                &s(&f),
+                "--speeds-hz",
+                "0:50",
+                "--speed-points",
+                "3",
+                "--out",
+                &s(&out),
+            ],
+            &want,
+        );
+        unchanged(&out);
+    }
+    // The file itself reads, with its notes on stderr.
+    let ok = run(&["rotor", "modal", "--model", &s(&src), "--speed-hz", "10"], 60);
+    let err = String::from_utf8_lossy(&ok.stderr);
+    assert!(ok.status.success(), "{err}");
+    assert!(
+        err.contains("read as a ROSS rotor (ross_version = 2.3.0)"),
+        "{err}"
+    );
+    // --ross-out takes a .toml file, checked before any work.
+    let block = sentinel("c13-block.txt");
+    refused(
+        &[
+            "system",
+            "support",
+            "--points",
+            "5",
+            "--out",
+            &s(&out),
+            "--ross-out",
+            &s(&block),
+        ],
+        &["--ross-out", ".toml"],
+    );
+    unchanged(&out);
+    unchanged(&block);
+}

@@ -162,7 +162,14 @@ fn other_fe_errors() {
         e.contains("`[[disk]]` #1 (node 2)") && e.contains("not both"),
         "{e}"
     );
-    let e = err_of(&fe_text().replacen("kxx_n_per_m = 1e6", "kxx_n_per_m = -1e6", 1));
+    // negative direct stiffness is accepted (issue 16: magnetic bearings, seals); negative
+    // direct damping is not
+    assert!(rotor_from_toml_str(
+        &fe_text().replacen("kxx_n_per_m = 1e6", "kxx_n_per_m = -1e6", 1),
+        "neg.toml"
+    )
+    .is_ok());
+    let e = err_of(&fe_text().replacen("kxx_n_per_m = 1e6", "kxx_n_per_m = 1e6\ncxx_n_s_per_m = -1.0", 1));
     assert!(
         e.contains("`[[bearing]]` #1 (node 0)") && e.contains(">= 0"),
         "{e}"

@@ -38,18 +38,16 @@ rotary_inertia = {timoshenko}
 }
 
 fn section() -> (f64, f64, f64) {
-    let el = ShaftElement {
-        length_m: L,
-        outer_diameter_m: D,
-        inner_diameter_m: 0.0,
-        material: hydrorotor::rotor::fe::Material {
+    let el = ShaftElement::uniform(
+        L,
+        D,
+        0.0,
+        hydrorotor::rotor::fe::Material {
             density_kg_m3: RHO,
             youngs_modulus_pa: E,
             shear_modulus_pa: G,
         },
-        shear_deformation: true,
-        rotary_inertia: true,
-    };
+    );
     (el.area_m2(), el.second_moment_m4(), el.shear_coefficient())
 }
 

@@ -382,12 +382,10 @@ const RENAMED_KEYS: [(&str, &str); 10] = [
     ("damping_ns_m", "damping_n_s_per_m"),
 ];
 
-/// A rotor file (`rotor::load_rotor`), with a one-line note on stderr when it uses the old key
-/// names, so that versioned files keep working while their owners learn the new names.
+/// A rotor file (`rotor::load_rotor`, any form) with its notes on stderr (see
+/// [`load_rotor_noting`]); no speeds, so no bearing-table range notes.
 pub fn load_rotor(path: &Path) -> Result<hydrorotor::rotor::RotorModel> {
-    let model = hydrorotor::rotor::load_rotor(path)?;
-    note_renamed_keys(path);
-    Ok(model)
+    load_rotor_noting(path, &[])
 }
 
 /// The one-line note on stderr of [`load_rotor`] when the rotor file `path` uses old key names.
@@ -471,4 +469,31 @@ fn replace_word(text: &str, word: &str, with: &str) -> String {
     }
     out.push_str(rest);
     out
+}
+
+/// Load a rotor file (any form) and print its notes to stderr ([`print_rotor_notes`]).
+pub fn load_rotor_noting(path: &Path, speeds_hz: &[f64]) -> Result<hydrorotor::rotor::RotorModel> {
+    let (model, notes) = hydrorotor::rotor::load_rotor_noted(path)?;
+    print_rotor_notes(path, &notes, &model.speed_terms, speeds_hz);
+    Ok(model)
+}
+
+/// Print a loaded rotor file's notes to stderr: the file's own (ROSS import decisions,
+/// negative bearing stiffness), where `speeds_hz` leave a bearing table, and one line when
+/// it uses the old key names, so that versioned files keep working while their owners learn
+/// the new names.
+pub fn print_rotor_notes(
+    path: &Path,
+    notes: &[String],
+    speed_terms: &[hydrorotor::rotor::SpeedTerm],
+    speeds_hz: &[f64],
+) {
+    let w: Vec<f64> = speeds_hz.iter().map(|f| f * std::f64::consts::TAU).collect();
+    for n in notes
+        .iter()
+        .chain(&hydrorotor::rotor::model::table_notes(speed_terms, &w))
+    {
+        eprintln!("note: {}: {n}", path.display());
+    }
+    note_renamed_keys(path);
 }

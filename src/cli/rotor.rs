@@ -1,7 +1,7 @@
 //! `hydrorotor rotor …`: modal analysis, Campbell diagram, unbalance response and Ritz
 //! reduction of a rotor model file (matrix form or FE form).
 
-use super::common::load_rotor;
+use super::common::load_rotor_noting;
 use super::common::{progress, write_or_stdout};
 use clap::{Args, Subcommand};
 use hydrorotor::rotor::campbell::{campbell, campbell_sparse};
@@ -12,7 +12,7 @@ use hydrorotor::rotor::sparse_modal::{modes_sparse, ModeTarget};
 use hydrorotor::rotor::unbalance::{
     self, node_probe, node_probe_sparse, unbalance_response, unbalance_response_sparse,
 };
-use hydrorotor::rotor::{load_rotor_sparse, to_matrix_toml, RotorModel, SparseRotor};
+use hydrorotor::rotor::{load_rotor_sparse_noted, to_matrix_toml, RotorModel, SparseRotor};
 use hydrorotor::{Error, Result};
 use std::path::PathBuf;
 
@@ -62,9 +62,11 @@ impl Loaded {
 
 /// Load `path` sparse, then keep it sparse or make it dense as `solver` (or its size) says;
 /// the size guard checks `analysis` on that path before anything large is allocated.
-fn load(path: &std::path::Path, solver: SolverArg, analysis: Analysis) -> Result<Loaded> {
-    let sp = load_rotor_sparse(path)?;
-    super::common::note_renamed_keys(path);
+/// The file's notes go to stderr (`speeds_hz`: the speeds the analysis runs at, for the notes
+/// on bearing tables they leave).
+fn load(path: &std::path::Path, solver: SolverArg, analysis: Analysis, speeds_hz: &[f64]) -> Result<Loaded> {
+    let (sp, notes) = load_rotor_sparse_noted(path)?;
+    super::common::print_rotor_notes(path, &notes, &sp.speed_terms, speeds_hz);
     let chosen = match solver {
         SolverArg::Auto => auto_path(sp.n_dof(), analysis),
         SolverArg::Dense => SolverPath::Dense,
@@ -90,7 +92,7 @@ fn path_line(l: &Loaded, what: &str) -> String {
 
 #[derive(Debug, Args)]
 pub struct ModalArgs {
-    /// Rotor model file (TOML, matrix form or FE form).
+    /// Rotor model file (TOML: matrix form, FE form or a ROSS 2.x rotor).
     #[arg(long)]
     model: PathBuf,
     /// Spin speed, Hz.
@@ -235,7 +237,12 @@ fn modal(a: ModalArgs) -> Result<()> {
             ));
         }
     }
-    let loaded = load(&a.model, a.solver, Analysis::Modal { n_modes: a.modes })?;
+    let loaded = load(
+        &a.model,
+        a.solver,
+        Analysis::Modal { n_modes: a.modes },
+        &[a.speed_hz],
+    )?;
     let target = a.near_hz.map_or(ModeTarget::Lowest, ModeTarget::NearHz);
     let mut modes = match &loaded {
         Loaded::Dense(m) => {
@@ -335,6 +342,7 @@ fn campbell_cmd(a: CampbellArgs) -> anyhow::Result<()> {
             n_modes: a.modes + hydrorotor::rotor::campbell::SPARE_MODES,
             threads: rayon::current_num_threads(),
         },
+        &speeds,
     )?;
     let pb = progress(speeds.len() as u64, "campbell");
     let c = match &loaded {
@@ -425,6 +433,7 @@ fn unbalance_cmd(a: UnbalanceArgs) -> anyhow::Result<()> {
         Analysis::Unbalance {
             threads: rayon::current_num_threads(),
         },
+        &speeds,
     )?;
     let name = if a.node == "bearing" {
         "actuator bearing".to_string()
@@ -489,7 +498,7 @@ fn reduce(a: ReduceArgs) -> Result<()> {
         super::common::out_format("--out", p, &[super::common::OutFormat::Toml])?;
     }
     check_speed("--ref-speed-hz", a.ref_speed_hz)?;
-    let model = load_rotor(&a.model)?;
+    let model = load_rotor_noting(&a.model, &[a.ref_speed_hz])?;
     let w = hydrorotor::units::Hz(a.ref_speed_hz);
     let red = if a.static_correction {
         ritz_reduce_static_corrected(&model, a.modes, w)?

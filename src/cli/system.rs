@@ -66,7 +66,7 @@ pub struct SsArgs {
 
 #[derive(Debug, Args)]
 pub struct ModelArgs {
-    /// Rotor file (matrix or FE form), or `example` (built-in two-mode rotor of Fig. 9) or
+    /// Rotor file (matrix, FE or ROSS 2.x form), or `example` (built-in two-mode rotor of Fig. 9) or
     /// `example-full` (its 10-coordinate model).
     #[arg(long, default_value = "example")]
     rotor: String,

@@ -95,6 +95,13 @@ pub struct SupportArgs {
     /// comma-separated), e.g. the critical speeds.
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     at_hz: Vec<f64>,
+    /// Also write the coefficients as a ROSS `BearingElement` TOML block (frequency in rad/s)
+    /// to add to a ROSS rotor file; see docs/ross.md.
+    #[arg(long)]
+    ross_out: Option<PathBuf>,
+    /// Node of the ROSS bearing written by --ross-out.
+    #[arg(long, default_value_t = 0, requires = "ross_out")]
+    ross_node: usize,
 }
 
 pub fn margins(a: MarginsArgs) -> anyhow::Result<()> {
@@ -279,6 +286,9 @@ pub fn support(a: SupportArgs) -> anyhow::Result<()> {
         "--points",
     )?;
     super::common::check_table_out("--out", a.out.as_deref())?;
+    if let Some(p) = &a.ross_out {
+        super::common::out_format("--ross-out", p, &[super::common::OutFormat::Toml])?;
+    }
     let (lo, hi) = hydrorotor::system::support::FREQ_RANGE_HZ;
     for &f in &freqs {
         hydrorotor::error::require_magnitude("--freqs-hz", f, lo, hi)?;
@@ -336,6 +346,25 @@ pub fn support(a: SupportArgs) -> anyhow::Result<()> {
         hydrorotor::plot::write_svg(p, &format!("Actuator as a bearing support, {what}"), &panels, 2)?;
     }
     super::common::write_table("--out", a.out.as_deref(), &support_table(&coeffs))?;
+    if let Some(p) = &a.ross_out {
+        use hydrorotor::rotor::ross::{ross_bearing_toml, RossBearingTable};
+        let flat = |m: &[[f64; 2]; 2]| [m[0][0], m[0][1], m[1][0], m[1][1]];
+        let table = RossBearingTable {
+            tag: "actuator".into(),
+            node: a.ross_node,
+            freqs_hz: coeffs.iter().map(|c| c.freq_hz).collect(),
+            stiffness_n_per_m: coeffs.iter().map(|c| flat(&c.stiffness_n_per_m)).collect(),
+            damping_n_s_per_m: coeffs.iter().map(|c| flat(&c.damping_n_s_per_m)).collect(),
+        };
+        hydrorotor::io::write_atomic(p, ross_bearing_toml(&table)?.as_bytes())?;
+        eprintln!(
+            "wrote the actuator as ROSS BearingElement `actuator` on node {} to {} (ROSS evaluates \
+             it at frequency = rotor speed: exact for synchronous response, an approximation for \
+             modes whose frequency differs from the speed)",
+            a.ross_node,
+            p.display()
+        );
+    }
     print_support_reading(&act, k, &a.at_hz, "the --at-hz frequencies")?;
     // Signs a rotordynamicist checks first: where the support pushes along with the motion.
     let z0 = hydrorotor::system::support::dynamic_stiffness(&act, k, num_complex::Complex64::new(0.0, 0.0))?;

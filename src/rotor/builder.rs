@@ -104,6 +104,11 @@ impl RotorBuilder {
             count: Some(count),
             shear_deformation: None,
             rotary_inertia: None,
+            gyroscopic: None,
+            outer_diameter_right_m: None,
+            inner_diameter_right_m: None,
+            shear_method: None,
+            node: None,
         });
         self
     }
@@ -141,7 +146,11 @@ impl RotorBuilder {
 
     /// A point mass at `node`.
     pub fn point_mass(mut self, node: usize, mass_kg: f64) -> Self {
-        self.spec.point_mass.push(PointMassSpec { node, mass_kg });
+        self.spec.point_mass.push(PointMassSpec {
+            node,
+            mass_kg,
+            mass_y_kg: None,
+        });
         self
     }
 
@@ -155,7 +164,13 @@ impl RotorBuilder {
     /// N·s/m, no cross terms. Cross-coupled or speed-dependent bearings: [`Self::bearing_spec`].
     pub fn bearing_xy(self, node: usize, k_n_per_m: [f64; 2], c_ns_per_m: [f64; 2]) -> Self {
         self.bearing_spec(BearingSpec {
+            name: None,
             node,
+            interpolation: None,
+            mxx_kg: None,
+            mxy_kg: None,
+            myx_kg: None,
+            myy_kg: None,
             speeds_hz: None,
             k_xx_n_m: Coefficient::Value(k_n_per_m[0]),
             k_xy_n_m: None,

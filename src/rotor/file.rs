@@ -21,12 +21,17 @@
 //!   ```
 //! - **FE form** (`[[shaft]]`, `[[material]]`, … at top level), see
 //!   [`crate::rotor::fe::assembly`].
+//! - **ROSS form**: a file saved by ROSS 2.x (`Rotor.save`), recognised by its content
+//!   (`ross_version`, `ShaftElement_…` tables) and read into the FE form, see
+//!   [`crate::rotor::ross`].
 //!
 //! Every error names the file, the item and the value.
 
 use super::fe::FeRotorSpec;
 use super::model::{RotorModel, SpeedTerm};
+use super::ross::{from_ross_table, is_ross, RossImport};
 use super::sparse::SparseRotor;
+use super::table::Interpolation;
 use crate::error::{Error, Result};
 use crate::io::{from_toml_str, read_text};
 use faer::Mat;
@@ -81,6 +86,13 @@ pub struct MatrixSpeedTerm {
     /// `[c_xx, c_xy, c_yx, c_yy]` per speed, N·s/m.
     #[serde(rename = "damping_n_s_per_m", alias = "damping_ns_m")]
     pub damping_ns_m: Vec<[f64; 4]>,
+    /// `linear` (default) or `ross` (see [`crate::rotor::table`]).
+    #[serde(default, skip_serializing_if = "is_linear")]
+    pub interpolation: Interpolation,
+}
+
+fn is_linear(i: &Interpolation) -> bool {
+    *i == Interpolation::Linear
 }
 
 /// The matrix-form file: one `[rotor]` table.
@@ -164,6 +176,7 @@ impl MatrixRotor {
                         .collect(),
                     stiffness: t.stiffness_n_m.clone(),
                     damping: t.damping_ns_m.clone(),
+                    interpolation: t.interpolation,
                 })
             })
             .collect::<Result<Vec<_>>>()?;
@@ -206,6 +219,7 @@ impl MatrixRotor {
                         .collect(),
                     stiffness_n_m: t.stiffness.clone(),
                     damping_ns_m: t.damping.clone(),
+                    interpolation: t.interpolation,
                 })
                 .collect(),
         })
@@ -219,21 +233,27 @@ pub enum RotorFile {
     Matrix(Box<MatrixRotorFile>),
     /// Shaft elements, disks, bearings.
     Fe(Box<FeRotorSpec>),
+    /// A ROSS 2.x rotor, read into the FE form.
+    Ross(Box<RossImport>),
 }
 
 impl RotorFile {
     /// Parse `text`; `origin` names the source in errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
         let table: toml::Table = from_toml_str(text, origin)?;
-        if table.contains_key("rotor") {
+        if is_ross(&table) {
+            let import = from_ross_table(&table).map_err(|e| in_file(origin, e))?;
+            Ok(RotorFile::Ross(Box::new(import)))
+        } else if table.contains_key("rotor") {
             Ok(RotorFile::Matrix(Box::new(from_toml_str(text, origin)?)))
         } else if table.contains_key("shaft") {
             Ok(RotorFile::Fe(Box::new(from_toml_str(text, origin)?)))
         } else {
             Err(Error::Parse {
                 file: origin.to_string(),
-                message: "not a rotor model: expected a `[rotor]` table (matrix form) or `[[shaft]]` \
-                          elements (FE form)"
+                message: "not a rotor model: expected a `[rotor]` table (matrix form), `[[shaft]]` \
+                          elements (FE form) or a ROSS 2.x rotor (`ross_version`, \
+                          `ShaftElement_…` tables)"
                     .into(),
             })
         }
@@ -244,8 +264,26 @@ impl RotorFile {
         let r = match self {
             RotorFile::Matrix(m) => m.rotor.to_model(),
             RotorFile::Fe(s) => s.assemble(),
+            RotorFile::Ross(r) => r.spec.assemble(),
         };
         r.map_err(|e| in_file(origin, e))
+    }
+
+    /// Remarks on the file that are not errors (what a ROSS import decided, negative
+    /// bearing stiffness), one sentence each.
+    pub fn notes(&self) -> Vec<String> {
+        match self {
+            RotorFile::Matrix(_) => Vec::new(),
+            RotorFile::Fe(s) => s.notes(),
+            RotorFile::Ross(r) => {
+                let mut n = vec![format!(
+                    "read as a ROSS rotor (ross_version = {})",
+                    r.ross_version.as_deref().unwrap_or("not given")
+                )];
+                n.extend(r.notes.iter().cloned());
+                n
+            }
+        }
     }
 }
 
@@ -272,16 +310,25 @@ impl RotorFile {
         let r = match self {
             RotorFile::Matrix(m) => m.rotor.to_model().and_then(|d| SparseRotor::from_dense(&d)),
             RotorFile::Fe(s) => s.assemble_sparse(),
+            RotorFile::Ross(r) => r.spec.assemble_sparse(),
         };
         r.map_err(|e| in_file(origin, e))
     }
 }
 
-/// Load a rotor model file in either form as a [`SparseRotor`] (see [`RotorFile::to_sparse`]).
+/// Load a rotor model file in any form as a [`SparseRotor`] (see [`RotorFile::to_sparse`]).
 pub fn load_rotor_sparse(path: &Path) -> Result<SparseRotor> {
+    Ok(load_rotor_sparse_noted(path)?.0)
+}
+
+/// Load a rotor model file in any form as a [`SparseRotor`], with the file's notes
+/// ([`RotorFile::notes`]).
+pub fn load_rotor_sparse_noted(path: &Path) -> Result<(SparseRotor, Vec<String>)> {
     let text = read_text(path)?;
     let origin = path.display().to_string();
-    RotorFile::from_toml_str(&text, &origin)?.to_sparse(&origin)
+    let file = RotorFile::from_toml_str(&text, &origin)?;
+    let model = file.to_sparse(&origin)?;
+    Ok((model, file.notes()))
 }
 
 /// Parse a rotor model from TOML text in either form.
@@ -289,10 +336,18 @@ pub fn rotor_from_toml_str(text: &str, origin: &str) -> Result<RotorModel> {
     RotorFile::from_toml_str(text, origin)?.to_model(origin)
 }
 
-/// Load a rotor model file in either form.
+/// Load a rotor model file in any form.
 pub fn load_rotor(path: &Path) -> Result<RotorModel> {
+    Ok(load_rotor_noted(path)?.0)
+}
+
+/// Load a rotor model file in any form, with the file's notes ([`RotorFile::notes`]).
+pub fn load_rotor_noted(path: &Path) -> Result<(RotorModel, Vec<String>)> {
     let text = read_text(path)?;
-    rotor_from_toml_str(&text, &path.display().to_string())
+    let origin = path.display().to_string();
+    let file = RotorFile::from_toml_str(&text, &origin)?;
+    let model = file.to_model(&origin)?;
+    Ok((model, file.notes()))
 }
 
 /// The matrix-form TOML text of `model` (full precision: numbers round-trip exactly).

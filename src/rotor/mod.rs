@@ -10,6 +10,8 @@
 //!   Z(s) reused over speeds; [`sparse_modal`]: a few modes by shift-invert Krylov–Schur
 //!   ([`krylov`]); [`size`]: memory estimates and the size guard, and the automatic choice
 //!   between the dense and the sparse path.
+//! - [`ross`]: ROSS 2.x rotor files read into the FE form; the actuator as a ROSS bearing.
+//! - [`table`]: interpolation of bearing coefficient tables in speed.
 //! - [`reduction`]: Ritz reduction to a few modes (optionally with static correction).
 
 pub mod builder;
@@ -21,12 +23,17 @@ pub mod krylov;
 pub mod modal;
 pub mod model;
 pub mod reduction;
+pub mod ross;
 pub mod size;
 pub mod sparse;
 pub mod sparse_modal;
+pub mod table;
 pub mod unbalance;
 
 pub use builder::RotorBuilder;
-pub use file::{load_rotor, load_rotor_sparse, rotor_from_toml_str, to_matrix_toml};
+pub use file::{
+    load_rotor, load_rotor_noted, load_rotor_sparse, load_rotor_sparse_noted, rotor_from_toml_str,
+    to_matrix_toml,
+};
 pub use model::{RotorModel, SpeedTerm};
 pub use sparse::SparseRotor;

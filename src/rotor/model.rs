@@ -8,6 +8,7 @@
 //! [`RotorModel::bearing_jacobian`] and [`RotorModel::unbalance`], so builders can add
 //! speed-dependent terms (bearing coefficients interpolated in speed) without changing them.
 
+use super::table::{interpolate, Interpolation};
 use crate::error::{Error, Result};
 use faer::Mat;
 use num_complex::Complex64;
@@ -39,8 +40,9 @@ pub struct RotorModel {
 /// force to the coordinates (for an FE model T selects the node's x and y; after a Ritz
 /// reduction T = Φᵀ T_full).
 ///
-/// Coefficients are interpolated linearly in speed between the table rows and held constant
-/// beyond the first and last rows (no extrapolation).
+/// Coefficients are interpolated in speed by [`SpeedTerm::interpolation`]: linearly between
+/// the table rows and held constant beyond them (the default), or by ROSS's rule
+/// ([`crate::rotor::table`]).
 #[derive(Debug, Clone)]
 pub struct SpeedTerm {
     /// Name of the item (e.g. `bearing at node 0`), for messages.
@@ -53,26 +55,25 @@ pub struct SpeedTerm {
     pub stiffness: Vec<[f64; 4]>,
     /// Damping `[c_xx, c_xy, c_yx, c_yy]`, N·s/m, one row per table speed.
     pub damping: Vec<[f64; 4]>,
+    /// How the table is interpolated in speed.
+    pub interpolation: Interpolation,
 }
 
 impl SpeedTerm {
-    /// Linear interpolation of a coefficient table at `speed_rad_s` (held constant outside).
+    /// The coefficient table interpolated at `speed_rad_s` by [`SpeedTerm::interpolation`].
     fn interp(&self, table: &[[f64; 4]], speed_rad_s: f64) -> [f64; 4] {
-        let s = &self.speeds_rad_s;
-        let n = s.len();
-        if n == 1 || speed_rad_s <= s[0] {
-            return table[0];
-        }
-        if speed_rad_s >= s[n - 1] {
-            return table[n - 1];
-        }
-        let k = s.partition_point(|&v| v <= speed_rad_s).clamp(1, n - 1);
-        let t = (speed_rad_s - s[k - 1]) / (s[k] - s[k - 1]);
-        let mut out = [0.0; 4];
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = table[k - 1][i] + t * (table[k][i] - table[k - 1][i]);
-        }
-        out
+        std::array::from_fn(|i| {
+            let col: Vec<f64> = table.iter().map(|r| r[i]).collect();
+            interpolate(self.interpolation, &self.speeds_rad_s, &col, speed_rad_s)
+        })
+    }
+
+    /// The table's speed range `(first, last)`, rad/s.
+    pub fn speed_range_rad_s(&self) -> (f64, f64) {
+        (
+            self.speeds_rad_s[0],
+            self.speeds_rad_s[self.speeds_rad_s.len() - 1],
+        )
     }
 
     /// Stiffness coefficients `[k_xx, k_xy, k_yx, k_yy]` at `speed_rad_s`.
@@ -192,6 +193,11 @@ impl RotorModel {
         Ok(m)
     }
 
+    /// One note per speed-dependent table that `speeds_rad_s` leave (see [`table_notes`]).
+    pub fn table_notes(&self, speeds_rad_s: &[f64]) -> Vec<String> {
+        table_notes(&self.speed_terms, speeds_rad_s)
+    }
+
     /// Index of the coordinate called `name`.
     pub fn dof_index(&self, name: &str) -> Option<usize> {
         self.dof_names.iter().position(|n| n == name)
@@ -297,6 +303,7 @@ impl RotorModel {
                     "needs a f×2 map and finite tables with strictly increasing speeds",
                 ));
             }
+            super::table::check(t.interpolation, n, &format!("speed-dependent term `{}`", t.name))?;
         }
         if self.dof_names.len() != f {
             return Err(Error::invalid(
@@ -306,4 +313,39 @@ impl RotorModel {
         }
         Ok(())
     }
+}
+
+/// One note per speed-dependent table that `speeds_rad_s` leave (below its first or above
+/// its last row), saying whether the coefficients are held or extrapolated there.
+pub fn table_notes(speed_terms: &[SpeedTerm], speeds_rad_s: &[f64]) -> Vec<String> {
+    let (lo, hi) = speeds_rad_s
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &w| {
+            (a.min(w), b.max(w))
+        });
+    let hz = 1.0 / (2.0 * std::f64::consts::PI);
+    speed_terms
+        .iter()
+        .filter(|t| t.speeds_rad_s.len() > 1)
+        .filter_map(|t| {
+            let (a, b) = t.speed_range_rad_s();
+            (lo < a || hi > b).then(|| {
+                format!(
+                    "speeds {:.4}..{:.4} Hz leave the table of `{}` ({:.4}..{:.4} Hz): its \
+                     coefficients are {} there ({} interpolation)",
+                    lo * hz,
+                    hi * hz,
+                    t.name,
+                    a * hz,
+                    b * hz,
+                    if t.interpolation.extrapolates() {
+                        "extrapolated"
+                    } else {
+                        "held at the end rows"
+                    },
+                    t.interpolation.as_str()
+                )
+            })
+        })
+        .collect()
 }

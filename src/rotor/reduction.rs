@@ -191,6 +191,7 @@ fn reduce_impl(model: &RotorModel, n_modes: usize, ref_speed_rad_s: f64, correct
             speeds_rad_s: t.speeds_rad_s.clone(),
             stiffness: t.stiffness.clone(),
             damping: t.damping.clone(),
+            interpolation: t.interpolation,
         })
         .collect();
     let reduced = RotorModel {

@@ -495,6 +495,7 @@ mod tests {
             speeds_rad_s: vec![0.0, 100.0],
             stiffness: vec![[1.0, 2.0, 3.0, 4.0], [5.0, 6.0, 7.0, 8.0]],
             damping: vec![[0.1, 0.2, 0.3, 0.4], [0.5, 0.6, 0.7, 0.8]],
+            interpolation: Default::default(),
         });
         let sp = SparseRotor::from_dense(&dense).unwrap();
         let s = Complex64::new(-0.3, 7.0);

@@ -16,6 +16,11 @@
 //! inner_diameter_m = 0.0
 //! material = "steel"
 //! count = 6                         # optional: this many identical elements (default 1)
+//! # optional: outer_diameter_right_m, inner_diameter_right_m (linear taper, default uniform),
+//! # shear_deformation, rotary_inertia, gyroscopic (default true; gyroscopic defaults to
+//! # rotary_inertia), shear_method = "cowper" | "hutchinson",
+//! # node = k: the element's left node; the same node as the previous element stacks it on
+//! # the same span (layered sections), the next node (the default) starts a new span
 //!
 //! [[disk]]                          # either mass_kg, ip_kg_m2, id_kg_m2 ...
 //! node = 2
@@ -26,14 +31,17 @@
 //!
 //! [[point_mass]]
 //! node = 3
-//! mass_kg = 1.5
+//! mass_kg = 1.5                     # in x (and y unless mass_y_kg is given)
 //!
 //! [[bearing]]                       # kxx_n_per_m, kyy_n_per_m required; cross terms (kxy, kyx),
 //! node = 0                          # damping (cxx_n_s_per_m …) 0 if absent; the old keys
 //! kxx_n_per_m = 1e6                 # k_xx_n_m, c_xx_ns_m … are still read
 //! kyy_n_per_m = 1e6
 //! # speeds_hz = [0, 50, 100]           # optional: then every coefficient may be a list of
-//! # kxx_n_per_m = [1e6, 1.2e6, 1.5e6]  # that length, interpolated linearly in speed
+//! # kxx_n_per_m = [1e6, 1.2e6, 1.5e6]  # that length, interpolated in speed by
+//! # interpolation = "linear"           # "linear" (default, held outside) or "ross" (see
+//! #                                    # rotor::table); mxx_kg … myy_kg: constant added mass
+//! # Direct stiffness may be negative (magnetic bearings, seals): `notes` says so.
 //!
 //! [[unbalance]]                     # F_x = m e Ω² cos(Ωt + φ), F_y = m e Ω² sin(Ωt + φ)
 //! node = 2
@@ -41,11 +49,12 @@
 //! phase_deg = 0.0
 //! ```
 
-use super::element::{Disk, Material, ShaftElement};
+use super::element::{Disk, Material, ShaftElement, ShearMethod};
 use crate::error::fmt_value;
 use crate::error::{Error, Result};
 use crate::rotor::model::{RotorModel, SpeedTerm};
 use crate::rotor::sparse::{Part, SparseRotor, Triplets};
+use crate::rotor::table::Interpolation;
 use faer::Mat;
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
@@ -109,8 +118,19 @@ pub struct ShaftSpec {
     pub count: Option<usize>,
     /// Shear deformation (default true: Timoshenko).
     pub shear_deformation: Option<bool>,
-    /// Rotary inertia and gyroscopic terms (default true).
+    /// Rotary inertia in the mass matrix (default true).
     pub rotary_inertia: Option<bool>,
+    /// Gyroscopic terms (default: the value of `rotary_inertia`).
+    pub gyroscopic: Option<bool>,
+    /// Outer diameter at the right node, m (default `outer_diameter_m`: uniform).
+    pub outer_diameter_right_m: Option<f64>,
+    /// Inner diameter at the right node, m (default `inner_diameter_m`).
+    pub inner_diameter_right_m: Option<f64>,
+    /// `cowper` (default) or `hutchinson`.
+    pub shear_method: Option<String>,
+    /// Left node of the (first) element; equal to the previous element's left node it stacks
+    /// this element on the same span. Default: the node after the previous element's.
+    pub node: Option<usize>,
 }
 
 /// A rigid disk, by inertia or by geometry.
@@ -141,8 +161,10 @@ pub struct DiskSpec {
 pub struct PointMassSpec {
     /// Node.
     pub node: usize,
-    /// Mass, kg.
+    /// Mass, kg (in x, and in y unless `mass_y_kg` is given).
     pub mass_kg: f64,
+    /// Mass in y, kg (default `mass_kg`).
+    pub mass_y_kg: Option<f64>,
 }
 
 /// A bearing coefficient: one value, or a list over `speeds_hz`.
@@ -155,12 +177,24 @@ pub enum Coefficient {
     Table(Vec<f64>),
 }
 
-/// A bearing between a node's x, y and ground.
+/// A bearing (or seal) between a node's x, y and ground.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BearingSpec {
+    /// Name for messages (default `bearing at node k`).
+    pub name: Option<String>,
     /// Node.
     pub node: usize,
+    /// Interpolation of the tables in speed (default linear).
+    pub interpolation: Option<Interpolation>,
+    /// Constant added mass m_xx, kg.
+    pub mxx_kg: Option<f64>,
+    /// Constant added mass m_xy, kg.
+    pub mxy_kg: Option<f64>,
+    /// Constant added mass m_yx, kg.
+    pub myx_kg: Option<f64>,
+    /// Constant added mass m_yy, kg.
+    pub myy_kg: Option<f64>,
     /// Speeds of the coefficient tables, Hz, strictly increasing.
     pub speeds_hz: Option<Vec<f64>>,
     /// k_xx, N/m.
@@ -270,24 +304,50 @@ impl FeRotorSpec {
 
     /// The shaft elements in order (with `count` expanded), validated.
     pub fn elements(&self) -> Result<Vec<ShaftElement>> {
+        Ok(self.placed_elements()?.into_iter().map(|(_, e)| e).collect())
+    }
+
+    /// The shaft elements with their left node (element on nodes k, k+1), validated:
+    /// the first starts at node 0, each later one on the previous one's span (stacked) or
+    /// the next.
+    pub fn placed_elements(&self) -> Result<Vec<(usize, ShaftElement)>> {
         if self.shaft.is_empty() {
             return Err(Error::invalid(
                 "`[[shaft]]`",
                 "the rotor needs at least one shaft element",
             ));
         }
-        let mut out = Vec::new();
+        let mut out: Vec<(usize, ShaftElement)> = Vec::new();
         for (k, s) in self.shaft.iter().enumerate() {
             let item = format!("`[[shaft]]` #{}", k + 1);
             let length_m = positive(&item, "length_m", s.length_m)?;
             let outer = positive(&item, "outer_diameter_m", s.outer_diameter_m)?;
             let inner = s.inner_diameter_m;
-            if !(inner.is_finite() && inner >= 0.0 && inner < outer) {
-                return Err(Error::invalid(
-                    &item,
-                    format!("`inner_diameter_m` = {inner} must be in [0, outer_diameter_m = {outer})"),
-                ));
-            }
+            let annulus = |o_name: &str, o: f64, i_name: &str, i: f64| -> Result<()> {
+                if !(i.is_finite() && i >= 0.0 && i < o) {
+                    return Err(Error::invalid(
+                        &item,
+                        format!(
+                            "`{i_name}` = {} must be in [0, {o_name} = {})",
+                            fmt_value(i),
+                            fmt_value(o)
+                        ),
+                    ));
+                }
+                Ok(())
+            };
+            annulus("outer_diameter_m", outer, "inner_diameter_m", inner)?;
+            let outer_r = match s.outer_diameter_right_m {
+                Some(v) => positive(&item, "outer_diameter_right_m", v)?,
+                None => outer,
+            };
+            let inner_r = s.inner_diameter_right_m.unwrap_or(inner);
+            annulus(
+                "outer_diameter_right_m",
+                outer_r,
+                "inner_diameter_right_m",
+                inner_r,
+            )?;
             let count = s.count.unwrap_or(1);
             let max = crate::limits::MAX_SHAFT_ELEMENTS;
             if count == 0 || count > max - out.len() {
@@ -300,17 +360,76 @@ impl FeRotorSpec {
                     ),
                 ));
             }
+            let shear_method = match s.shear_method.as_deref() {
+                None | Some("cowper") => ShearMethod::Cowper,
+                Some("hutchinson") => ShearMethod::Hutchinson,
+                Some(other) => {
+                    return Err(Error::invalid(
+                        &item,
+                        format!("`shear_method` = \"{other}\": expected \"cowper\" or \"hutchinson\""),
+                    ))
+                }
+            };
+            let rotary_inertia = s.rotary_inertia.unwrap_or(true);
             let el = ShaftElement {
                 length_m,
                 outer_diameter_m: outer,
                 inner_diameter_m: inner,
+                outer_diameter_right_m: outer_r,
+                inner_diameter_right_m: inner_r,
                 material: self.material(&item, &s.material)?,
                 shear_deformation: s.shear_deformation.unwrap_or(true),
-                rotary_inertia: s.rotary_inertia.unwrap_or(true),
+                rotary_inertia,
+                gyroscopic: s.gyroscopic.unwrap_or(rotary_inertia),
+                shear_method,
             };
-            out.extend(std::iter::repeat_n(el, count));
+            let next = out.last().map_or(0, |(n, _)| n + 1);
+            let first = match (s.node, out.last()) {
+                (None, _) => next,
+                (Some(0), None) => 0,
+                (Some(n), Some(&(prev, _))) if n == prev || n == prev + 1 => n,
+                (Some(n), _) => {
+                    return Err(Error::invalid(
+                        &item,
+                        format!(
+                            "`node` = {n}: an element starts on the previous element's left node \
+                             (stacked) or the next one ({}); the first starts at node 0",
+                            if out.is_empty() {
+                                "0".to_string()
+                            } else {
+                                format!("{} or {next}", next - 1)
+                            }
+                        ),
+                    ))
+                }
+            };
+            for c in 0..count {
+                // `count` copies on a stacked start go on successive spans from `first`.
+                out.push((first + c, el));
+            }
         }
         Ok(out)
+    }
+
+    /// Remarks on the model that are not errors: negative direct bearing stiffness
+    /// (magnetic bearings, seals), which makes the rotor's own stiffness indefinite.
+    pub fn notes(&self) -> Vec<String> {
+        let mut notes = Vec::new();
+        for (k, b) in self.bearing.iter().enumerate() {
+            let negative = [&b.k_xx_n_m, &b.k_yy_n_m].iter().any(|c| match c {
+                Coefficient::Value(v) => *v < 0.0,
+                Coefficient::Table(vs) => vs.iter().any(|v| *v < 0.0),
+            });
+            if negative {
+                notes.push(format!(
+                    "`[[bearing]]` #{} ({}) has negative direct stiffness: accepted (magnetic \
+                     bearing or seal); the rotor alone may then be unstable at low speed",
+                    k + 1,
+                    bearing_name(b)
+                ));
+            }
+        }
+        notes
     }
 
     fn disk(&self, item: &str, d: &DiskSpec) -> Result<Disk> {
@@ -372,8 +491,8 @@ impl FeRotorSpec {
 
     /// Assemble into a [`SparseRotor`]: memory and time O(number of elements).
     pub fn assemble_sparse(&self) -> Result<SparseRotor> {
-        let elements = self.elements()?;
-        let n_nodes = elements.len() + 1;
+        let elements = self.placed_elements()?;
+        let n_nodes = elements.last().map_or(0, |(n, _)| n + 2);
         let f = DOF_PER_NODE * n_nodes;
         let check_node = |item: &str, node: usize| -> Result<()> {
             if node < n_nodes {
@@ -391,13 +510,13 @@ impl FeRotorSpec {
         };
         let mut t = Triplets::default();
         let mut last: Option<(ShaftElement, super::element::ElementMatrices)> = None;
-        for (k, el) in elements.iter().enumerate() {
+        for (node, el) in &elements {
             // runs of identical elements (`count`) share one evaluation of the matrices
             if last.as_ref().is_none_or(|(e, _)| e != el) {
                 last = Some((*el, el.matrices()));
             }
             let em = &last.as_ref().expect("set above").1;
-            let o = DOF_PER_NODE * k;
+            let o = DOF_PER_NODE * node;
             for i in 0..8 {
                 for j in 0..8 {
                     t.add(Part::Mass, o + i, o + j, em.mass[(i, j)]);
@@ -422,16 +541,30 @@ impl FeRotorSpec {
             let item = format!("`[[point_mass]]` #{} (node {})", k + 1, p.node);
             check_node(&item, p.node)?;
             let m = positive(&item, "mass_kg", p.mass_kg)?;
+            let my = match p.mass_y_kg {
+                Some(v) => positive(&item, "mass_y_kg", v)?,
+                None => m,
+            };
             let o = DOF_PER_NODE * p.node;
             t.add(Part::Mass, o, o, m);
-            t.add(Part::Mass, o + 1, o + 1, m);
+            t.add(Part::Mass, o + 1, o + 1, my);
         }
         let mut speed_terms = Vec::new();
         for (k, b) in self.bearing.iter().enumerate() {
-            let item = format!("`[[bearing]]` #{} (node {})", k + 1, b.node);
+            let item = match &b.name {
+                Some(n) => format!("`[[bearing]]` #{} (`{n}`, node {})", k + 1, b.node),
+                None => format!("`[[bearing]]` #{} (node {})", k + 1, b.node),
+            };
             check_node(&item, b.node)?;
             let o = DOF_PER_NODE * b.node;
             let table = bearing_table(&item, b)?;
+            let added = [b.mxx_kg, b.mxy_kg, b.myx_kg, b.myy_kg];
+            for (idx, (i, j)) in [(0, 0), (0, 1), (1, 0), (1, 1)].into_iter().enumerate() {
+                if let Some(v) = added[idx] {
+                    let names = ["mxx_kg", "mxy_kg", "myx_kg", "myy_kg"];
+                    t.add(Part::Mass, o + i, o + j, finite(&item, names[idx], v)?);
+                }
+            }
             match table {
                 BearingTable::Constant(kc, cc) => {
                     for (idx, (i, j)) in [(0, 0), (0, 1), (1, 0), (1, 1)].into_iter().enumerate() {
@@ -443,12 +576,15 @@ impl FeRotorSpec {
                     let mut map = Mat::<f64>::zeros(f, 2);
                     map[(o, 0)] = 1.0;
                     map[(o + 1, 1)] = 1.0;
+                    let interpolation = b.interpolation.unwrap_or_default();
+                    crate::rotor::table::check(interpolation, speeds_rad_s.len(), &item)?;
                     speed_terms.push(SpeedTerm {
-                        name: format!("bearing at node {}", b.node),
+                        name: bearing_name(b),
                         map,
                         speeds_rad_s,
                         stiffness: ks,
                         damping: cs,
+                        interpolation,
                     });
                 }
             }
@@ -492,6 +628,12 @@ fn non_negative(item: &str, field: &str, v: f64) -> Result<f64> {
             format!("`{field}` = {} must be 0…1e15 (SI units)", fmt_value(v)),
         ))
     }
+}
+
+fn bearing_name(b: &BearingSpec) -> String {
+    b.name
+        .clone()
+        .unwrap_or_else(|| format!("bearing at node {}", b.node))
 }
 
 enum BearingTable {
@@ -575,10 +717,14 @@ fn bearing_table(item: &str, b: &BearingSpec) -> Result<BearingTable> {
         }
     }
     for r in &rows {
-        if r[0] < 0.0 || r[3] < 0.0 || r[4] < 0.0 || r[7] < 0.0 {
+        if r[4] < 0.0 || r[7] < 0.0 {
             return Err(Error::invalid(
                 item,
-                "direct coefficients k_xx, k_yy, c_xx, c_yy must be >= 0",
+                format!(
+                    "direct damping c_xx = {}, c_yy = {} must be >= 0 (direct stiffness may be \
+                     negative)",
+                    r[4], r[7]
+                ),
             ));
         }
     }

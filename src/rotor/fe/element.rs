@@ -1,6 +1,6 @@
 //! Finite elements of the rotor (Friswell et al. 2010, §5.4): the Timoshenko shaft element
-//! with shear deformation (Cowper's shear coefficient), rotary inertia, consistent mass and the
-//! gyroscopic matrix, and the rigid disk.
+//! with shear deformation (Cowper's or Hutchinson's shear coefficient), rotary inertia,
+//! consistent mass and the gyroscopic matrix, uniform or linearly tapered, and the rigid disk.
 //!
 //! Coordinates per node: x, y, α (about x), β (about y), with slopes dx/dz = β, dy/dz = −α
 //! and spin positive from x towards y. An element couples nodes i and i+1 with the 8
@@ -12,8 +12,14 @@
 //! - K = ∫ EI (Nα'ᵀNα' + Nβ'ᵀNβ') + κGA (γxᵀγx + γyᵀγy) dz, γx = Nx' − Nβ, γy = Ny' + Nα,
 //! - G = ∫ ρ·2I (NαᵀNβ − NβᵀNα) dz (per rad/s of spin; P(Ω) = D + Ω G).
 //!
-//! The integrands are polynomials of degree ≤ 6 in ξ, so 4-point Gauss–Legendre quadrature is
-//! exact; the unit tests compare K with the closed form of Friswell eq. 5.101.
+//! A tapered element (diameters varying linearly from the left to the right node) keeps the
+//! interpolation functions of the uniform element, with Φ, κ taken at the mid-section (κ from
+//! the ratio of the mean diameters), and integrates the varying A(ξ) (degree 2) and I(ξ)
+//! (degree 4): this is the tapered Timoshenko element of ROSS 2.x (its closed forms in
+//! a₁, b₁, a₂, b₂, γ, δ are these integrals), and it reduces to Friswell's element when the
+//! diameters are equal. The integrands are polynomials of degree ≤ 8 in ξ, so 5-point
+//! Gauss–Legendre quadrature is exact; the unit tests compare K with the closed form of
+//! Friswell eq. 5.101, and `tests/ross_import.rs` compares every matrix with ROSS's.
 
 use faer::Mat;
 
@@ -35,21 +41,39 @@ impl Material {
     }
 }
 
-/// A uniform annular shaft element.
+/// How the shear coefficient κ of an annular section is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ShearMethod {
+    /// Cowper (1966): κ = 6(1+ν)(1+m²)² / ((7+6ν)(1+m²)² + (20+12ν)m²), m = d_i/d_o.
+    #[default]
+    Cowper,
+    /// Hutchinson (2001): κ = 6(1+ν)(1+m²)² / ((7+12ν+4ν²)(1+m²)² + 4m²(5+6ν+2ν²)).
+    Hutchinson,
+}
+
+/// An annular shaft element, uniform or linearly tapered.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShaftElement {
     /// Length L, m.
     pub length_m: f64,
-    /// Outer diameter, m.
+    /// Outer diameter at the left node, m.
     pub outer_diameter_m: f64,
-    /// Inner diameter, m (0 for a solid shaft).
+    /// Inner diameter at the left node, m (0 for a solid shaft).
     pub inner_diameter_m: f64,
+    /// Outer diameter at the right node, m (equal to `outer_diameter_m` for a uniform element).
+    pub outer_diameter_right_m: f64,
+    /// Inner diameter at the right node, m.
+    pub inner_diameter_right_m: f64,
     /// Material.
     pub material: Material,
     /// Include shear deformation (Timoshenko); `false` gives Φ = 0 (Euler–Bernoulli stiffness).
     pub shear_deformation: bool,
-    /// Include the rotary inertia of the cross-sections (and hence the gyroscopic matrix).
+    /// Include the rotary inertia of the cross-sections in the mass matrix.
     pub rotary_inertia: bool,
+    /// Include the gyroscopic matrix.
+    pub gyroscopic: bool,
+    /// Shear coefficient formula.
+    pub shear_method: ShearMethod,
 }
 
 /// Element matrices, 8×8, coordinates `[x1, y1, α1, β1, x2, y2, α2, β2]`.
@@ -63,32 +87,75 @@ pub struct ElementMatrices {
     pub gyroscopic: Mat<f64>,
 }
 
-/// Gauss–Legendre nodes and weights on [0, 1], 4 points (exact to degree 7).
-const GAUSS4: [(f64, f64); 4] = [
-    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
-    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
-    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
-    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+/// Gauss–Legendre nodes and weights on [0, 1], 5 points (exact to degree 9).
+const GAUSS5: [(f64, f64); 5] = [
+    (0.046_910_077_030_668_004, 0.118_463_442_528_094_54),
+    (0.230_765_344_947_158_45, 0.239_314_335_249_683_23),
+    (0.5, 0.284_444_444_444_444_45),
+    (0.769_234_655_052_841_6, 0.239_314_335_249_683_23),
+    (0.953_089_922_969_332, 0.118_463_442_528_094_54),
 ];
 
 impl ShaftElement {
-    /// Cross-section area A, m².
+    /// A uniform element with shear deformation, rotary inertia, gyroscopic terms and
+    /// Cowper's κ.
+    pub fn uniform(length_m: f64, outer_diameter_m: f64, inner_diameter_m: f64, material: Material) -> Self {
+        ShaftElement {
+            length_m,
+            outer_diameter_m,
+            inner_diameter_m,
+            outer_diameter_right_m: outer_diameter_m,
+            inner_diameter_right_m: inner_diameter_m,
+            material,
+            shear_deformation: true,
+            rotary_inertia: true,
+            gyroscopic: true,
+            shear_method: ShearMethod::Cowper,
+        }
+    }
+
+    /// (outer, inner) diameter at ξ = z/L ∈ [0, 1], m.
+    fn diameters_at(&self, xi: f64) -> (f64, f64) {
+        (
+            self.outer_diameter_m + xi * (self.outer_diameter_right_m - self.outer_diameter_m),
+            self.inner_diameter_m + xi * (self.inner_diameter_right_m - self.inner_diameter_m),
+        )
+    }
+
+    fn area_at(&self, xi: f64) -> f64 {
+        let (o, i) = self.diameters_at(xi);
+        std::f64::consts::PI / 4.0 * (o * o - i * i)
+    }
+
+    fn second_moment_at(&self, xi: f64) -> f64 {
+        let (o, i) = self.diameters_at(xi);
+        std::f64::consts::PI / 64.0 * (o.powi(4) - i.powi(4))
+    }
+
+    /// Cross-section area A at the mid-section, m².
     pub fn area_m2(&self) -> f64 {
-        std::f64::consts::PI / 4.0 * (self.outer_diameter_m.powi(2) - self.inner_diameter_m.powi(2))
+        self.area_at(0.5)
     }
 
-    /// Second moment of area I about a diameter, m⁴.
+    /// Second moment of area I about a diameter at the mid-section, m⁴.
     pub fn second_moment_m4(&self) -> f64 {
-        std::f64::consts::PI / 64.0 * (self.outer_diameter_m.powi(4) - self.inner_diameter_m.powi(4))
+        self.second_moment_at(0.5)
     }
 
-    /// Cowper's shear coefficient κ of a hollow circular section (Cowper 1966):
-    /// κ = 6(1+ν)(1+m²)² / ((7+6ν)(1+m²)² + (20+12ν)m²), m = d_i/d_o.
+    /// Shear coefficient κ of the annular mid-section, m = d_i/d_o of the mean diameters,
+    /// by [`ShearMethod`] (Cowper 1966 or Hutchinson 2001).
     pub fn shear_coefficient(&self) -> f64 {
         let nu = self.material.poisson_ratio();
-        let m2 = (self.inner_diameter_m / self.outer_diameter_m).powi(2);
+        let (o, i) = self.diameters_at(0.5);
+        let m2 = (i / o).powi(2);
         let a = (1.0 + m2).powi(2);
-        6.0 * (1.0 + nu) * a / ((7.0 + 6.0 * nu) * a + (20.0 + 12.0 * nu) * m2)
+        match self.shear_method {
+            ShearMethod::Cowper => 6.0 * (1.0 + nu) * a / ((7.0 + 6.0 * nu) * a + (20.0 + 12.0 * nu) * m2),
+            ShearMethod::Hutchinson => {
+                6.0 * (1.0 + nu) * a
+                    / ((7.0 + 12.0 * nu + 4.0 * nu * nu) * a + 4.0 * m2 * (5.0 + 6.0 * nu + 2.0 * nu * nu))
+            }
+        }
     }
 
     /// Φ = 12EI/(κGAL²), the shear-deformation parameter (0 without shear deformation).
@@ -109,14 +176,13 @@ impl ShaftElement {
         let phi = self.phi();
         let rho = self.material.density_kg_m3;
         let e = self.material.youngs_modulus_pa;
-        let area = self.area_m2();
-        let i2 = self.second_moment_m4();
-        let kga = if self.shear_deformation {
-            self.shear_coefficient() * self.material.shear_modulus_pa * area
+        let kg = if self.shear_deformation {
+            self.shear_coefficient() * self.material.shear_modulus_pa
         } else {
             0.0
         };
         let rot = if self.rotary_inertia { 1.0 } else { 0.0 };
+        let gyr = if self.gyroscopic { 1.0 } else { 0.0 };
         let mut mass = Mat::<f64>::zeros(8, 8);
         let mut stiff = Mat::<f64>::zeros(8, 8);
         let mut gyro = Mat::<f64>::zeros(8, 8);
@@ -130,8 +196,10 @@ impl ShaftElement {
                 }
             }
         };
-        for &(xi, wq) in &GAUSS4 {
+        for &(xi, wq) in &GAUSS5 {
             let s = plane_shapes(xi, l, phi);
+            let (area, i2) = (self.area_at(xi), self.second_moment_at(xi));
+            let kga = kg * area;
             // xz plane: [x1, β1, x2, β2] at global 0, 3, 4, 7; θ = β.
             // yz plane: [y1, θ1, y2, θ2] with θ = dy/dz = −α at global 1, 2, 5, 6.
             let (mut nx, mut dnx, mut nb, mut dnb) = ([0.0; 8], [0.0; 8], [0.0; 8], [0.0; 8]);
@@ -164,8 +232,8 @@ impl ShaftElement {
                 add_outer(&mut stiff, &gx, &gx, w * kga);
                 add_outer(&mut stiff, &gy, &gy, w * kga);
             }
-            add_outer(&mut gyro, &na, &nb, w * rho * 2.0 * i2 * rot);
-            add_outer(&mut gyro, &nb, &na, -w * rho * 2.0 * i2 * rot);
+            add_outer(&mut gyro, &na, &nb, w * rho * 2.0 * i2 * gyr);
+            add_outer(&mut gyro, &nb, &na, -w * rho * 2.0 * i2 * gyr);
         }
         ElementMatrices {
             mass,
@@ -277,12 +345,8 @@ mod tests {
 
     fn element(shear: bool) -> ShaftElement {
         ShaftElement {
-            length_m: 0.25,
-            outer_diameter_m: 0.05,
-            inner_diameter_m: 0.01,
-            material: steel(),
             shear_deformation: shear,
-            rotary_inertia: true,
+            ..ShaftElement::uniform(0.25, 0.05, 0.01, steel())
         }
     }
 
@@ -350,6 +414,7 @@ mod tests {
     fn cowper_solid() {
         let mut el = element(true);
         el.inner_diameter_m = 0.0;
+        el.inner_diameter_right_m = 0.0;
         let nu = el.material.poisson_ratio();
         assert!((el.shear_coefficient() - 6.0 * (1.0 + nu) / (7.0 + 6.0 * nu)).abs() < 1e-15);
     }
