@@ -43,7 +43,7 @@ fn main() {
     }));
     let result = cli::run(args).and_then(|()| output::commit().map_err(anyhow::Error::from));
     match result {
-        Ok(()) => {}
+        Ok(()) => cli::common::print_notes(),
         Err(e) => {
             output::discard();
             // The context chain on one line, without repeating a cause that an outer message

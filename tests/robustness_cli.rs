@@ -309,6 +309,25 @@ fn class07_hangs() {
         ],
         &["--duration-s", "revolutions"],
     );
+    // The fuzz test's case: 4.3e9 s at 1e-300 samples/s is no samples but an integration the
+    // solver cannot finish (3700 s already took its 1e7 steps, 26 s).
+    refused(
+        &[
+            "actuator",
+            "simulate",
+            "--model",
+            "nonlinear",
+            "--input",
+            "step",
+            "--duration-s",
+            "4294967297",
+            "--sample-hz",
+            "1e-300",
+            "--out",
+            &s(&o2),
+        ],
+        &["--duration-s", "at most 100 s"],
+    );
     unchanged(&o);
     unchanged(&o2);
 }

@@ -403,11 +403,11 @@ pub fn note_renamed_keys(path: &Path) {
             .map(|(old, new)| format!("{old} → {new}"))
             .collect();
         if !used.is_empty() {
-            eprintln!(
+            defer_note(format!(
                 "note: {}: deprecated key names (still read): {}",
                 path.display(),
                 used.join(", ")
-            );
+            ));
         }
     }
 }
@@ -493,7 +493,24 @@ pub fn print_rotor_notes(
         .iter()
         .chain(&hydrorotor::rotor::model::table_notes(speed_terms, &w))
     {
-        eprintln!("note: {}: {n}", path.display());
+        defer_note(format!("note: {}: {n}", path.display()));
     }
     note_renamed_keys(path);
+}
+
+/// Notes kept for stderr until the command has succeeded: an error stays one line.
+static NOTES: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+
+/// Keep `line` for stderr; [`print_notes`] prints it once the command has succeeded, so a
+/// refused run prints its one-line error alone.
+pub fn defer_note(line: String) {
+    NOTES.lock().unwrap_or_else(|e| e.into_inner()).push(line);
+}
+
+/// Print the notes kept by [`defer_note`] to stderr, in order (`main` calls it after a
+/// successful run).
+pub fn print_notes() {
+    for n in NOTES.lock().unwrap_or_else(|e| e.into_inner()).drain(..) {
+        eprintln!("{n}");
+    }
 }

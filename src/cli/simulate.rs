@@ -73,7 +73,7 @@ pub struct SimulateArgs {
     /// Chirp law.
     #[arg(long, value_enum, default_value = "linear")]
     sweep: SweepArg,
-    /// Simulated time, s; default 0.5 s, or the end of the CSV input.
+    /// Simulated time, s (at most 100 s); default 0.5 s, or the end of the CSV input.
     #[arg(long, allow_negative_numbers = true)]
     duration_s: Option<f64>,
     /// Output sample rate, Hz.
@@ -201,6 +201,10 @@ fn positive(field: &str, v: f64) -> hydrorotor::Result<f64> {
 /// Most output samples of one simulation.
 const MAX_SAMPLES: f64 = 1e7;
 
+/// Longest simulated time, s (a step response over 100 s takes about 2 s; 3700 s reached the
+/// solver's 1e7 steps after 26 s).
+const MAX_DURATION_S: f64 = 100.0;
+
 pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
     let (p, nl, note) = load(a.params.as_ref(), matches!(a.model, SimModel::Nonlinear))?;
     super::common::check_table_out("--out", a.out.as_deref())?;
@@ -238,6 +242,17 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<()> {
             (build_signal(&a, amplitude, d)?, d)
         }
     };
+    if duration_s > MAX_DURATION_S {
+        return Err(Error::invalid(
+            "--duration-s",
+            format!(
+                "{} s is too long: at most {MAX_DURATION_S} s (the actuator settles within \
+                 milliseconds, and the solver takes thousands of steps per simulated second)",
+                hydrorotor::error::fmt_value(duration_s)
+            ),
+        )
+        .into());
+    }
     let n = (duration_s * sample_hz).ceil();
     // 1e7 samples: about 2 GB of CSV and a minute of work (1e6 took 6 s); more is not a record
     // anyone reads, and it is held in memory for the report.
