@@ -16,7 +16,18 @@ pub fn toml_readers(data: &[u8]) {
     check(hydrorotor::actuator::ActuatorParams::from_toml_str(&text, origin).map(|_| ()));
     check(hydrorotor::actuator::nonlinear::SimFile::from_toml_str(&text, origin).map(|_| ()));
     check(hydrorotor::actuator::membrane::MembraneDesign::from_toml_str(&text, origin).map(|_| ()));
-    check(hydrorotor::rotor::file::rotor_from_toml_str(&text, origin).map(|_| ()));
+    // The rotor reader: the sparse assembly carries all of the file's validation (O(N)); the
+    // dense model only for small rotors (examples/rotor-uniform-2000.toml would allocate
+    // 2 GB per mutation: 400 rounds ran for more than 10 minutes).
+    check(
+        hydrorotor::rotor::file::RotorFile::from_toml_str(&text, origin).and_then(|f| {
+            let sparse = f.to_sparse(origin)?;
+            if sparse.n_dof() <= 2000 {
+                f.to_model(origin)?;
+            }
+            Ok(())
+        }),
+    );
 }
 
 /// The CSV reader on `data`, asking for two columns.
