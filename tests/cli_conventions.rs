@@ -364,3 +364,69 @@ fn gain_and_fitted_files_default_to_stdout_and_read_back() {
     std::fs::write(&p, &fitted).unwrap();
     ok(&run(&["actuator", "info", "--params", p.to_str().unwrap()]));
 }
+
+/// `--plot x.png` was written as SVG bytes under a .png name (issue 16 part 3): every plot flag
+/// now refuses any extension but .svg while parsing, before any work, and writes nothing.
+#[test]
+fn plots_are_svg_only() {
+    let png = tmp("bode.png");
+    let csv = tmp("bode-with-png.csv");
+    for (args, flag) in [
+        (
+            vec![
+                "actuator",
+                "bode",
+                "--points",
+                "5",
+                "--out",
+                csv.to_str().unwrap(),
+                "--plot",
+                png.to_str().unwrap(),
+            ],
+            "--plot",
+        ),
+        (
+            vec![
+                "rotor",
+                "campbell",
+                "--model",
+                MODEL,
+                "--speeds-hz",
+                "0:10",
+                "--speed-points",
+                "2",
+                "--plot",
+                png.to_str().unwrap(),
+            ],
+            "--plot",
+        ),
+        (
+            vec!["system", "support", "--points", "5", "--plot", "support.PDF"],
+            "--plot",
+        ),
+        (
+            vec!["identify", "--frf", "x.csv", "--residual-plot", "r"],
+            "--residual-plot",
+        ),
+    ] {
+        let e = err2(&run(&args));
+        assert!(
+            e.contains(flag) && e.contains("SVG only") && e.contains(".svg"),
+            "{args:?}: {e}"
+        );
+    }
+    assert!(!png.exists() && !csv.exists());
+    // Upper-case .SVG is an SVG name too.
+    let svg = tmp("bode.SVG");
+    ok(&run(&[
+        "actuator",
+        "bode",
+        "--points",
+        "5",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]));
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+}

@@ -67,7 +67,7 @@ pub struct BodeArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// SVG plot of amplitude and phase.
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::svg_path)]
     plot: Option<PathBuf>,
 }
 

@@ -168,6 +168,23 @@ pub enum OutFormat {
     Toml,
 }
 
+/// clap value parser of the `--plot` flags: figures are SVG, so the file must end in `.svg`
+/// (a `.png` name would otherwise get SVG bytes). Checked while parsing, before any work.
+pub fn svg_path(text: &str) -> std::result::Result<PathBuf, String> {
+    let p = PathBuf::from(text);
+    match p.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("svg") => Ok(p),
+        other => Err(format!(
+            "figures are written as SVG only (no PNG or PDF): use a .svg file, e.g. {}{}",
+            p.with_extension("svg").display(),
+            match other {
+                Some(e) => format!(" (`.{e}` given)"),
+                None => " (no extension given)".into(),
+            }
+        )),
+    }
+}
+
 /// The format of `--out`-like flag `flag` from its file's extension, one of `allowed`; an
 /// extension not in the list (or none) is refused, so `--out b.json` never writes CSV.
 pub fn out_format(flag: &str, path: &Path, allowed: &[OutFormat]) -> Result<OutFormat> {

@@ -76,14 +76,14 @@ pub struct IdentifyArgs {
     #[arg(long)]
     report: Option<PathBuf>,
     /// SVG plot: measured vs fitted amplitude and phase (like Fig. 8) and coherence.
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::svg_path)]
     plot: Option<PathBuf>,
     /// Write the estimated FRF (CSV, readable by --frf).
     #[arg(long)]
     frf_out: Option<PathBuf>,
     /// SVG plot of the weighted residuals against frequency (unit variance when the model
     /// explains the data to the noise level).
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::svg_path)]
     residual_plot: Option<PathBuf>,
 }
 

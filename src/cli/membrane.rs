@@ -36,7 +36,7 @@ pub struct MembraneArgs {
     #[arg(long)]
     csv: Option<PathBuf>,
     /// With --check: SVG plot of stress, strain and safety factor over the run.
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::svg_path)]
     plot: Option<PathBuf>,
 }
 

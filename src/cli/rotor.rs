@@ -131,7 +131,7 @@ pub struct CampbellArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// SVG plot of the Campbell diagram.
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::svg_path)]
     plot: Option<PathBuf>,
     /// CSV of the critical speeds refined on the exact eigenvalues, full precision
     /// (`mode,whirl,speed_hz,speed_rpm,grid_speed_hz,bracket_hz,damping_ratio`).
@@ -165,7 +165,7 @@ pub struct UnbalanceArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// SVG plot of amplitude and phase.
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::svg_path)]
     plot: Option<PathBuf>,
     /// Operating speed range `MIN:MAX` (or one speed), Hz: check every resonance peak of the
     /// orbit's major semi-axis against API 617's required separation margin.

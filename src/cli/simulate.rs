@@ -93,7 +93,7 @@ pub struct SimulateArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// SVG plot of input, x_L, ΔP_V and the chamber pressures.
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::svg_path)]
     plot: Option<PathBuf>,
     /// JSON file with the validity monitor.
     #[arg(long)]

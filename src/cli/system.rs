@@ -185,7 +185,7 @@ pub struct StabilityArgs {
     modes_out: Option<PathBuf>,
     /// SVG: damped frequencies and damping ratios against speed, open loop and (with --gain)
     /// closed loop, with the 1× line.
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::svg_path)]
     plot: Option<PathBuf>,
     /// Highest damped frequency drawn by --plot, Hz (the valve and chamber poles lie far above
     /// the rotor's).
@@ -228,7 +228,7 @@ pub struct RunupArgs {
     out: Option<PathBuf>,
     /// SVG plot against time: speed, bearing displacement x_L, y_L, the node's x, y (with --node)
     /// and the valve voltages.
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::svg_path)]
     plot: Option<PathBuf>,
 }
 

@@ -52,7 +52,7 @@ pub struct MarginsArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// SVG (one speed): Bode plot of the loop-at-a-time transfers l_x, l_y with the crossovers.
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::svg_path)]
     plot: Option<PathBuf>,
 }
 
@@ -89,7 +89,7 @@ pub struct SupportArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// SVG: stiffness and damping against frequency (with --gain: passive dashed).
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::svg_path)]
     plot: Option<PathBuf>,
     /// Also print k_xx and c_xx, passive and with the gain, at these frequencies (Hz,
     /// comma-separated), e.g. the critical speeds.

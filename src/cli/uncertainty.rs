@@ -53,7 +53,7 @@ pub struct UncertaintyArgs {
     #[arg(long)]
     summary: Option<PathBuf>,
     /// SVG histograms of the metrics.
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::svg_path)]
     plot: Option<PathBuf>,
 }
 
