@@ -38,7 +38,17 @@ pub fn campbell_panels(c: &Campbell) -> Vec<Panel> {
         d = d.with(Series::line(
             format!("mode {}", m + 1),
             c.track_speeds_hz(m).to_vec(),
-            tr.iter().map(|x| x.damping_ratio).collect(),
+            // |ζ| below 1e-9 is the eigen-solver's rounding on an undamped mode (±1e-12 drew
+            // as noise with a "-2.0e-28" tick): plotted as 0.
+            tr.iter()
+                .map(|x| {
+                    if x.damping_ratio.abs() < 1e-9 {
+                        0.0
+                    } else {
+                        x.damping_ratio
+                    }
+                })
+                .collect(),
         ));
     }
     vec![p, d]

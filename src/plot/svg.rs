@@ -78,6 +78,8 @@ where
         panel.series.iter().flat_map(|s| s.ys.iter().copied()),
         panel.log_y,
     );
+    let x_ticks = TickFormat::for_axis(x0, x1, panel.log_x);
+    let y_ticks = TickFormat::for_axis(y0, y1, panel.log_y);
     macro_rules! body {
         ($chart:ident) => {{
             $chart
@@ -90,8 +92,8 @@ where
                 .bold_line_style(BLACK.mix(0.2).stroke_width(px(1)))
                 .light_line_style(BLACK.mix(0.05).stroke_width(px(1)))
                 .set_all_tick_mark_size(pxi(5))
-                .x_label_formatter(&|v| fmt_tick(*v))
-                .y_label_formatter(&|v| fmt_tick(*v))
+                .x_label_formatter(&|v| fmt_tick(*v, &x_ticks))
+                .y_label_formatter(&|v| fmt_tick(*v, &y_ticks))
                 .draw()
                 .map_err(plot_err)?;
             for (i, s) in panel.series.iter().enumerate() {
@@ -135,8 +137,15 @@ where
                             .map_err(plot_err)?
                     };
                     if first {
+                        // The swatch shows the dashes of a dashed curve (two strokes with a gap).
+                        let gap = if s.dashed { pxi(4) } else { 0 };
                         anno.label(s.name.as_str()).legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + pxi(20), y)], color.stroke_width(px(2)))
+                            EmptyElement::at((x, y))
+                                + PathElement::new(vec![(0, 0), (pxi(8), 0)], color.stroke_width(px(2)))
+                                + PathElement::new(
+                                    vec![(pxi(8) + gap, 0), (pxi(20), 0)],
+                                    color.stroke_width(px(2)),
+                                )
                         });
                         first = false;
                     }
@@ -220,16 +229,37 @@ where
     Ok(())
 }
 
-/// Compact tick label: plain for moderate magnitudes, scientific otherwise.
-fn fmt_tick(v: f64) -> String {
-    let a = v.abs();
-    if a == 0.0 {
+/// How the ticks of one axis are labelled: one notation for the whole axis (plain when the
+/// axis lies within 1e-2 ≤ |v| < 1e5, scientific otherwise — no `10000` next to `1.0e5`), and
+/// `0` for a tick that is zero to rounding (|v| < 1e-9 of the span: no `-2.2e-16`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TickFormat {
+    scientific: bool,
+    zero_below: f64,
+}
+
+impl TickFormat {
+    fn for_axis(lo: f64, hi: f64, log: bool) -> Self {
+        let big = lo.abs().max(hi.abs());
+        // A linear axis is judged by its largest magnitude (ticks near 0 are labelled 0 or in
+        // its notation); a log axis by both ends.
+        let small = if log { lo.abs().min(hi.abs()) } else { big };
+        TickFormat {
+            scientific: big >= 1e5 || small < 1e-2,
+            zero_below: if log { 0.0 } else { (hi - lo).abs() * 1e-9 },
+        }
+    }
+}
+
+/// Compact tick label in the axis's notation ([`TickFormat`]).
+fn fmt_tick(v: f64, f: &TickFormat) -> String {
+    if v == 0.0 || v.abs() < f.zero_below {
         "0".into()
-    } else if (1e-2..1e5).contains(&a) {
+    } else if f.scientific {
+        format!("{v:.1e}")
+    } else {
         let s = format!("{v:.3}");
         s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        format!("{v:.1e}")
     }
 }
 
@@ -272,6 +302,60 @@ pub fn write_svg(path: &Path, title: &str, panels: &[Panel], cols: usize) -> Res
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ticks_use_one_notation_per_axis_and_zero_for_rounding() {
+        // 0 … 1e6: every tick scientific (was `10000` next to `1.0e6`)
+        let f = TickFormat::for_axis(-5e4, 1.05e6, false);
+        assert_eq!(fmt_tick(2e5, &f), "2.0e5");
+        assert_eq!(fmt_tick(1e4, &f), "1.0e4");
+        assert_eq!(fmt_tick(0.0, &f), "0");
+        // A tick that is zero to rounding on a −1…1 axis (was `-2.2e-16`)
+        let f = TickFormat::for_axis(-1.0, 1.0, false);
+        assert_eq!(fmt_tick(-2.2e-16, &f), "0");
+        assert_eq!(fmt_tick(0.5, &f), "0.5");
+        // A small axis keeps its small ticks (not zero): 0 … 1e-6 m
+        let f = TickFormat::for_axis(0.0, 1e-6, false);
+        assert_eq!(fmt_tick(2e-7, &f), "2.0e-7");
+        // Log axis 3 … 800 Hz: plain; 1e-3 … 1: scientific throughout
+        let f = TickFormat::for_axis(3.0, 800.0, true);
+        assert_eq!(fmt_tick(100.0, &f), "100");
+        let f = TickFormat::for_axis(1e-3, 1.0, true);
+        assert_eq!(fmt_tick(0.1, &f), "1.0e-1");
+    }
+
+    #[test]
+    fn dashed_curve_has_a_dashed_swatch() {
+        let p = Panel::new("p", "x", "y")
+            .with(Series::line("solid", vec![0.0, 1.0], vec![0.0, 1.0]))
+            .with(Series::line("dashed", vec![0.0, 1.0], vec![1.0, 0.0]).dashed());
+        let svg = render_svg("t", &[p], 1).unwrap();
+        // The legend swatches are the horizontal two-point strokes (the curves are diagonal):
+        // per colour, the gap between the end of the first and the start of the second.
+        let gap = |color: &str| -> i64 {
+            let segs: Vec<(i64, i64)> = svg
+                .lines()
+                .filter(|l| l.contains("<polyline") && l.contains(&format!("stroke=\"{color}\"")))
+                .filter_map(|l| {
+                    let pts = l.split("points=\"").nth(1)?.split('"').next()?;
+                    let p: Vec<(i64, i64)> = pts
+                        .split_whitespace()
+                        .filter_map(|xy| {
+                            let (x, y) = xy.split_once(',')?;
+                            Some((x.parse().ok()?, y.parse().ok()?))
+                        })
+                        .collect();
+                    (p.len() == 2 && p[0].1 == p[1].1).then(|| (p[0].0, p[1].0))
+                })
+                .collect();
+            assert_eq!(segs.len(), 2, "{color}: {segs:?}");
+            segs[1].0 - segs[0].1
+        };
+        let hex = |c: RGBColor| format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2);
+        let (solid, dashed) = (hex(PALETTE[0]), hex(PALETTE[1]));
+        assert_eq!(gap(&solid), 0);
+        assert!(gap(&dashed) > 0);
+    }
 
     #[test]
     fn svg_has_nominal_size_and_subpixel_coordinates() {
