@@ -1,10 +1,9 @@
 //! Frequency response of the actuator: 10⁶ log-spaced frequencies through the closed form
-//! (eq. 16–17) and 10⁴ through the state-space path (eq. 13, Hessenberg solver, including the
+//! (eq. 16–17, `closed_form_response`, parallel chunks) and 10⁴ through the state-space path (eq. 13, Hessenberg solver, including the
 //! one-off balancing and Hessenberg reduction and the phase tracking of `bode`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hydrorotor::actuator::response::log_space_hz;
-use hydrorotor::actuator::transfer::{f_p, f_x, s_of_hz};
+use hydrorotor::actuator::response::{closed_form_response, log_space_hz};
 use hydrorotor::actuator::{actuator_state_space, bode, ActuatorParams, BodeRoute, ModelKind};
 use std::hint::black_box;
 
@@ -13,15 +12,9 @@ fn closed_form(c: &mut Criterion) {
     let freqs = log_space_hz(0.1, 2000.0, 1_000_000).unwrap();
     let mut g = c.benchmark_group("actuator_bode");
     g.sample_size(10);
+    // x_L/U_V and ΔP_V/U_V as complex arrays (rayon chunks), as the numpy peer returns them.
     g.bench_function("closed_form_1e6_freqs_x_and_p", |b| {
-        b.iter(|| {
-            let mut acc = 0.0;
-            for &f in black_box(&freqs) {
-                let s = s_of_hz(f);
-                acc += f_x(&p, ModelKind::Full, s).norm() + f_p(&p, ModelKind::Full, s).norm();
-            }
-            acc
-        })
+        b.iter(|| closed_form_response(&p, ModelKind::Full, black_box(&freqs)))
     });
     let freqs4 = log_space_hz(0.1, 2000.0, 10_000).unwrap();
     let sys = actuator_state_space(&p, ModelKind::Full).unwrap();

@@ -59,6 +59,64 @@ impl BodeTable {
     }
 }
 
+/// Frequencies per rayon task of [`closed_form_response`]: 4096 points take ~0.1 ms, enough to
+/// pay for the dispatch (a few µs) and few enough to spread 10⁴ points over the cores.
+const CLOSED_FORM_CHUNK: usize = 4096;
+
+/// x_L/U_V (eq. 16) and ΔP_V/U_V (eq. 17) at `freqs_hz` (Hz) by the closed form, in parallel
+/// chunks of frequencies. With s = iω the arithmetic is real: the valve denominator of eq. 1,
+/// `(1 − ω²/ω_v²) + i·2ξ_v ω/ω_v`, times the characteristic polynomial of eq. 16,
+/// `(c_L − m ω²) + i·(d_L − C_K m ω²)·ω`, is one complex product D, then
+/// `F_x = b·D̄/|D|²` (one real division per point) and `F_P = (c_L − m ω²)/A* · F_x` (real
+/// factor). The same formulas as [`f_x`]/[`f_p`] in another association: they agree to a few
+/// ulps (the test holds them to 1e-14; `c_L − m ω²` is rounded as there, which matters at the
+/// ω_β notch where it cancels). No checks here: [`bode`] validates the parameters and
+/// frequencies.
+pub fn closed_form_response(
+    p: &ActuatorParams,
+    kind: ModelKind,
+    freqs_hz: &[f64],
+) -> (Vec<Complex64>, Vec<Complex64>) {
+    use rayon::prelude::*;
+    let (b, m, c_l, d_l) = (p.b_n_per_v(), p.mass_kg, p.c_l_n_per_m, p.d_l_ns_per_m());
+    let ckm = p.c_k_s() * m;
+    let (c1, c2) = match kind {
+        ModelKind::Full => (
+            2.0 * p.xi_v / p.omega_v_rad_s,
+            1.0 / (p.omega_v_rad_s * p.omega_v_rad_s),
+        ),
+        ModelKind::Simplified => (0.0, 0.0),
+    };
+    let inv_a = 1.0 / p.a_star_m2;
+    let one = |f: f64| {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let w2 = w * w;
+        let (vr, vi) = (1.0 - c2 * w2, c1 * w);
+        // (m ω)·ω, not m·ω²: the rounding of f_x's Horner form, which matters in the
+        // cancellation c_L − m ω² at the ω_β notch.
+        let (dr, di) = (c_l - (m * w) * w, (d_l - (ckm * w) * w) * w);
+        let (er, ei) = (vr * dr - vi * di, vr * di + vi * dr);
+        let k = b / (er * er + ei * ei);
+        let x = Complex64::new(k * er, -k * ei);
+        (x, x * (dr * inv_a))
+    };
+    if freqs_hz.len() <= CLOSED_FORM_CHUNK {
+        return freqs_hz.iter().map(|&f| one(f)).unzip();
+    }
+    let zero = Complex64::new(0.0, 0.0);
+    let (mut x, mut pr) = (vec![zero; freqs_hz.len()], vec![zero; freqs_hz.len()]);
+    freqs_hz
+        .par_chunks(CLOSED_FORM_CHUNK)
+        .zip(x.par_chunks_mut(CLOSED_FORM_CHUNK))
+        .zip(pr.par_chunks_mut(CLOSED_FORM_CHUNK))
+        .for_each(|((fs, xs), ps)| {
+            for ((&f, xo), po) in fs.iter().zip(xs).zip(ps) {
+                (*xo, *po) = one(f);
+            }
+        });
+    (x, pr)
+}
+
 fn eval_route(
     p: &ActuatorParams,
     kind: ModelKind,
@@ -67,13 +125,7 @@ fn eval_route(
     freqs_hz: &[f64],
 ) -> Result<(Vec<Complex64>, Vec<Complex64>)> {
     match route {
-        BodeRoute::ClosedForm => Ok(freqs_hz
-            .iter()
-            .map(|&f| {
-                let s = s_of_hz(f);
-                (f_x(p, kind, s), f_p(p, kind, s))
-            })
-            .unzip()),
+        BodeRoute::ClosedForm => Ok(closed_form_response(p, kind, freqs_hz)),
         BodeRoute::StateSpace => {
             let ev = evaluator.expect("evaluator built for the state-space route");
             let fr = ev.eval_hz(freqs_hz)?;
@@ -196,5 +248,33 @@ pub fn find_characteristic_frequencies(p: &ActuatorParams, kind: ModelKind) -> F
         x_peak_hz,
         p_notch_hz,
         x_minus3db_hz: (a * b).sqrt(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parallel_closed_form_equals_the_pointwise_formulas() {
+        // 3 full chunks and a ragged one (parallel path), and a short list (serial path), over
+        // 6 decades through the valve, ω_α and ω_β features. Same formulas, other association
+        // (real arithmetic, one division): a few ulps apart; 1e-14 relative allows ~50 ulps.
+        // Near the ω_β notch both sides compute c_L − m ω² in the same order, so the relative
+        // error of F_P does not grow there.
+        let p = ActuatorParams::paper_fig6();
+        for n in [3 * CLOSED_FORM_CHUNK + 17, 10] {
+            let freqs = log_space_hz(0.01, 1e4, n).unwrap();
+            for kind in [ModelKind::Full, ModelKind::Simplified] {
+                let (x, pr) = closed_form_response(&p, kind, &freqs);
+                assert_eq!(x.len(), n);
+                for (k, &f) in freqs.iter().enumerate() {
+                    let s = s_of_hz(f);
+                    let (fx, fp) = (f_x(&p, kind, s), f_p(&p, kind, s));
+                    assert!((x[k] - fx).norm() <= 1e-14 * fx.norm(), "x at {f} Hz");
+                    assert!((pr[k] - fp).norm() <= 1e-14 * fp.norm(), "p at {f} Hz");
+                }
+            }
+        }
     }
 }

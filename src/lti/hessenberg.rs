@@ -21,6 +21,7 @@ pub fn hessenberg(a: &Mat<f64>) -> Hessenberg {
     let mut h = a.clone();
     let mut q = Mat::<f64>::identity(n, n);
     let mut v = vec![0.0; n];
+    let mut w = vec![0.0; n];
     for k in 0..n.saturating_sub(2) {
         // Householder vector for h[k+1.., k]
         let mut alpha = 0.0;
@@ -42,25 +43,28 @@ pub fn hessenberg(a: &Mat<f64>) -> Hessenberg {
             continue;
         }
         let beta = 2.0 / vnorm2;
-        // h = P h : rows k+1.., all columns from k
+        let vk = &v[(k + 1)..n];
+        // h = P h : rows k+1.., all columns from k (column by column: faer is column-major)
         for j in k..n {
-            let s: f64 = ((k + 1)..n).map(|i| v[i] * h[(i, j)]).sum::<f64>() * beta;
-            for i in (k + 1)..n {
-                h[(i, j)] -= s * v[i];
+            let col = &mut h.col_as_slice_mut(j)[(k + 1)..n];
+            let s = beta * col.iter().zip(vk).map(|(x, y)| x * y).sum::<f64>();
+            for (x, y) in col.iter_mut().zip(vk) {
+                *x -= s * y;
             }
         }
-        // h = h P : columns k+1.., all rows
-        for i in 0..n {
-            let s: f64 = ((k + 1)..n).map(|j| h[(i, j)] * v[j]).sum::<f64>() * beta;
-            for j in (k + 1)..n {
-                h[(i, j)] -= s * v[j];
+        // h = h P and q = q P : w = M v over the columns k+1.., then M −= β w vᵀ column-wise
+        for m in [&mut h, &mut q] {
+            w.iter_mut().for_each(|x| *x = 0.0);
+            for (j, &vj) in ((k + 1)..n).zip(vk) {
+                for (wi, x) in w.iter_mut().zip(m.col_as_slice(j)) {
+                    *wi += x * vj;
+                }
             }
-        }
-        // q = q P
-        for i in 0..n {
-            let s: f64 = ((k + 1)..n).map(|j| q[(i, j)] * v[j]).sum::<f64>() * beta;
-            for j in (k + 1)..n {
-                q[(i, j)] -= s * v[j];
+            for (j, &vj) in ((k + 1)..n).zip(vk) {
+                let f = beta * vj;
+                for (x, wi) in m.col_as_slice_mut(j).iter_mut().zip(&w) {
+                    *x -= f * wi;
+                }
             }
         }
         h[(k + 1, k)] = -sign * alpha;

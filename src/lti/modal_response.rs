@@ -82,6 +82,13 @@ pub struct ModalScratch {
     sum_abs: Vec<f64>,
 }
 
+/// `|Re z| + |Im z|` ≥ |z| (within √2): keeps `hypot` out of the per-point loop; both uses
+/// (the backward bound and the cancellation sum) only grow by it, so they stay on the safe side.
+#[inline]
+fn cabs1(z: C64) -> f64 {
+    z.re.abs() + z.im.abs()
+}
+
 fn col_norm(m: &Mat<C64>, j: usize) -> f64 {
     (0..m.nrows()).map(|i| m[(i, j)].norm_sqr()).sum::<f64>().sqrt()
 }
@@ -108,12 +115,16 @@ impl ModalForm {
                 C64::new(z.re, z.im)
             })
             .collect();
-        let ac: Mat<C64> = Mat::from_fn(n, n, |i, j| C64::new(a[(i, j)], 0.0));
-        let av = &ac * &v;
+        // A V as two real products (A is real): half the flops of a complex product.
+        let (v_re, v_im) = (
+            Mat::<f64>::from_fn(n, n, |i, j| v[(i, j)].re),
+            Mat::<f64>::from_fn(n, n, |i, j| v[(i, j)].im),
+        );
+        let (av_re, av_im) = (a * &v_re, a * &v_im);
         let e: Vec<f64> = (0..n)
             .map(|j| {
                 (0..n)
-                    .map(|i| (av[(i, j)] - v[(i, j)] * lambda[j]).norm_sqr())
+                    .map(|i| (C64::new(av_re[(i, j)], av_im[(i, j)]) - v[(i, j)] * lambda[j]).norm_sqr())
                     .sum::<f64>()
                     .sqrt()
             })
@@ -199,11 +210,11 @@ impl ModalForm {
             let w = (s - self.lambda[i]).inv();
             for j in 0..m {
                 let y = self.bt[i * m + j] * w;
-                rho[j] += self.e[i] * y.norm();
+                rho[j] += self.e[i] * cabs1(y);
                 for k in 0..p {
                     let t = self.ct[k * n + i] * y;
                     out[k * m + j] += t;
-                    sum_abs[k * m + j] += t.norm();
+                    sum_abs[k * m + j] += cabs1(t);
                 }
             }
         }
