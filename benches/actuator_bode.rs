@@ -3,7 +3,7 @@
 //! one-off balancing and Hessenberg reduction and the phase tracking of `bode`).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hydrorotor::actuator::response::{closed_form_response, log_space_hz};
+use hydrorotor::actuator::response::{closed_form_response, closed_form_response_into, log_space_hz};
 use hydrorotor::actuator::{actuator_state_space, bode, ActuatorParams, BodeRoute, ModelKind};
 use std::hint::black_box;
 
@@ -15,6 +15,14 @@ fn closed_form(c: &mut Criterion) {
     // x_L/U_V and ΔP_V/U_V as complex arrays (rayon chunks), as the numpy peer returns them.
     g.bench_function("closed_form_1e6_freqs_x_and_p", |b| {
         b.iter(|| closed_form_response(&p, ModelKind::Full, black_box(&freqs)))
+    });
+    // The same into buffers reused across calls (no page faults of fresh memory).
+    let zero = num_complex::Complex64::new(0.0, 0.0);
+    let (mut xb, mut pb) = (vec![zero; freqs.len()], vec![zero; freqs.len()]);
+    g.bench_function("closed_form_into_1e6_freqs_x_and_p", |b| {
+        b.iter(|| {
+            closed_form_response_into(&p, ModelKind::Full, black_box(&freqs), &mut xb, &mut pb).unwrap()
+        })
     });
     let freqs4 = log_space_hz(0.1, 2000.0, 10_000).unwrap();
     let sys = actuator_state_space(&p, ModelKind::Full).unwrap();

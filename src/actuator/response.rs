@@ -77,7 +77,45 @@ pub fn closed_form_response(
     kind: ModelKind,
     freqs_hz: &[f64],
 ) -> (Vec<Complex64>, Vec<Complex64>) {
-    use rayon::prelude::*;
+    let one = point_fn(p, kind);
+    if freqs_hz.len() <= CLOSED_FORM_CHUNK {
+        return freqs_hz.iter().map(|&f| one(f)).unzip();
+    }
+    let zero = Complex64::new(0.0, 0.0);
+    let (mut x, mut pr) = (vec![zero; freqs_hz.len()], vec![zero; freqs_hz.len()]);
+    fill_chunks(&one, freqs_hz, &mut x, &mut pr);
+    (x, pr)
+}
+
+/// [`closed_form_response`] into caller-provided buffers (`x_out`, `p_out`, each as long as
+/// `freqs_hz`), for callers that evaluate again and again: a fresh 16 MB vector costs its page
+/// faults on first write (measured here: 20 ms for the two outputs of 10⁶ points, three times
+/// the arithmetic), a reused one does not. Buffers of another length are refused.
+pub fn closed_form_response_into(
+    p: &ActuatorParams,
+    kind: ModelKind,
+    freqs_hz: &[f64],
+    x_out: &mut [Complex64],
+    p_out: &mut [Complex64],
+) -> Result<()> {
+    if x_out.len() != freqs_hz.len() || p_out.len() != freqs_hz.len() {
+        return Err(Error::invalid(
+            "closed-form output buffers",
+            format!(
+                "{} and {} entries for {} frequencies (must be equal)",
+                x_out.len(),
+                p_out.len(),
+                freqs_hz.len()
+            ),
+        ));
+    }
+    let one = point_fn(p, kind);
+    fill_chunks(&one, freqs_hz, x_out, p_out);
+    Ok(())
+}
+
+/// The closed form at one frequency (Hz): (x_L/U_V, ΔP_V/U_V).
+fn point_fn(p: &ActuatorParams, kind: ModelKind) -> impl Fn(f64) -> (Complex64, Complex64) + Sync {
     let (b, m, c_l, d_l) = (p.b_n_per_v(), p.mass_kg, p.c_l_n_per_m, p.d_l_ns_per_m());
     let ckm = p.c_k_s() * m;
     let (c1, c2) = match kind {
@@ -88,7 +126,7 @@ pub fn closed_form_response(
         ModelKind::Simplified => (0.0, 0.0),
     };
     let inv_a = 1.0 / p.a_star_m2;
-    let one = |f: f64| {
+    move |f: f64| {
         let w = 2.0 * std::f64::consts::PI * f;
         let w2 = w * w;
         let (vr, vi) = (1.0 - c2 * w2, c1 * w);
@@ -99,12 +137,16 @@ pub fn closed_form_response(
         let k = b / (er * er + ei * ei);
         let x = Complex64::new(k * er, -k * ei);
         (x, x * (dr * inv_a))
-    };
-    if freqs_hz.len() <= CLOSED_FORM_CHUNK {
-        return freqs_hz.iter().map(|&f| one(f)).unzip();
     }
-    let zero = Complex64::new(0.0, 0.0);
-    let (mut x, mut pr) = (vec![zero; freqs_hz.len()], vec![zero; freqs_hz.len()]);
+}
+
+fn fill_chunks<F: Fn(f64) -> (Complex64, Complex64) + Sync>(
+    one: &F,
+    freqs_hz: &[f64],
+    x: &mut [Complex64],
+    pr: &mut [Complex64],
+) {
+    use rayon::prelude::*;
     freqs_hz
         .par_chunks(CLOSED_FORM_CHUNK)
         .zip(x.par_chunks_mut(CLOSED_FORM_CHUNK))
@@ -114,7 +156,6 @@ pub fn closed_form_response(
                 (*xo, *po) = one(f);
             }
         });
-    (x, pr)
 }
 
 fn eval_route(
@@ -276,5 +317,19 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn into_buffers_equal_the_allocating_form_and_refuse_other_lengths() {
+        let p = ActuatorParams::paper_fig6();
+        let freqs = log_space_hz(0.1, 2000.0, 2 * CLOSED_FORM_CHUNK + 5).unwrap();
+        let (x, pr) = closed_form_response(&p, ModelKind::Full, &freqs);
+        let zero = Complex64::new(0.0, 0.0);
+        let (mut xb, mut pb) = (vec![zero; freqs.len()], vec![zero; freqs.len()]);
+        closed_form_response_into(&p, ModelKind::Full, &freqs, &mut xb, &mut pb).unwrap();
+        assert_eq!((&x, &pr), (&xb, &pb), "bit for bit: the same point function");
+        let mut short = vec![zero; 3];
+        let err = closed_form_response_into(&p, ModelKind::Full, &freqs, &mut short, &mut pb).unwrap_err();
+        assert!(err.to_string().contains("3 and"), "{err}");
     }
 }

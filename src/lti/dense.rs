@@ -73,9 +73,11 @@ pub fn eigenvalues_real(a: MatRef<'_, f64>, par: Par) -> Result<Vec<Complex64>, 
     Ok((0..n).map(|k| Complex64::new(s_re[k], s_im[k])).collect())
 }
 
-/// Eigenvalues and right eigenvectors (columns) of a real square matrix, as faer's
-/// `Mat::eigen` returns them (a complex pair as u ± i v, the `+` first).
-pub fn eigen_real(a: MatRef<'_, f64>, par: Par) -> Result<(Vec<Complex64>, Mat<Complex64>), evd::EvdError> {
+/// Eigenvalues and right eigenvectors of a real square matrix in faer's packed real form: for
+/// a real eigenvalue λ_j, column j of the matrix is its eigenvector; for a complex pair
+/// (λ_j = a + ib, λ_{j+1} = a − ib, b ≠ 0), columns j and j + 1 hold u and w with eigenvectors
+/// u ± i w. No conversion to complex storage (half the memory traffic of [`eigen_real`]).
+pub fn eigen_real_packed(a: MatRef<'_, f64>, par: Par) -> Result<(Vec<Complex64>, Mat<f64>), evd::EvdError> {
     let n = a.nrows();
     let (mut s_re, mut s_im) = (Diag::<f64>::zeros(n), Diag::<f64>::zeros(n));
     let mut u_real = Mat::<f64>::zeros(n, n);
@@ -91,18 +93,34 @@ pub fn eigen_real(a: MatRef<'_, f64>, par: Par) -> Result<(Vec<Complex64>, Mat<C
         Default::default(),
     )?;
     let mut s = vec![Complex64::new(0.0, 0.0); n];
-    let mut u = Mat::<Complex64>::zeros(n, n);
     let mut j = 0;
     while j < n {
         if s_im[j] == 0.0 || j + 1 == n {
             s[j] = Complex64::new(s_re[j], s_im[j]);
+            j += 1;
+        } else {
+            s[j] = Complex64::new(s_re[j], s_im[j]);
+            s[j + 1] = Complex64::new(s_re[j], -s_im[j]);
+            j += 2;
+        }
+    }
+    Ok((s, u_real))
+}
+
+/// Eigenvalues and right eigenvectors (columns) of a real square matrix, as faer's
+/// `Mat::eigen` returns them (a complex pair as u ± i v, the `+` first).
+pub fn eigen_real(a: MatRef<'_, f64>, par: Par) -> Result<(Vec<Complex64>, Mat<Complex64>), evd::EvdError> {
+    let n = a.nrows();
+    let (s, u_real) = eigen_real_packed(a, par)?;
+    let mut u = Mat::<Complex64>::zeros(n, n);
+    let mut j = 0;
+    while j < n {
+        if s[j].im == 0.0 || j + 1 == n {
             for i in 0..n {
                 u[(i, j)] = Complex64::new(u_real[(i, j)], 0.0);
             }
             j += 1;
         } else {
-            s[j] = Complex64::new(s_re[j], s_im[j]);
-            s[j + 1] = Complex64::new(s_re[j], -s_im[j]);
             for i in 0..n {
                 u[(i, j)] = Complex64::new(u_real[(i, j)], u_real[(i, j + 1)]);
                 u[(i, j + 1)] = Complex64::new(u_real[(i, j)], -u_real[(i, j + 1)]);

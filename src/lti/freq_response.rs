@@ -265,7 +265,6 @@ impl FreqResponseEvaluator {
                 x[i * m + j] = Complex64::new(hf.bt[i * m + j], 0.0);
             }
         }
-        let m_orig: Vec<Complex64> = mm.to_vec();
         // Elimination: only row k+1 has an entry in column k below the diagonal.
         for k in 0..n.saturating_sub(1) {
             let (piv, sub) = (mm[k * n + k], mm[(k + 1) * n + k]);
@@ -307,12 +306,15 @@ impl FreqResponseEvaluator {
         let mut res: f64 = 0.0;
         let mut norm_x: f64 = 0.0;
         let mut norm_b: f64 = 0.0;
+        // (sI − H) x − b̃ from H itself (row i: s·x_i − Σ_l h_il x_l − b̃_i), not from a copy
+        // of the unfactored matrix.
         for i in 0..n {
             let lo = i.saturating_sub(1);
+            let hrow = &hf.h[i * n..(i + 1) * n];
             for j in 0..m {
-                let mut r = -Complex64::new(hf.bt[i * m + j], 0.0);
+                let mut r = s * x[i * m + j] - Complex64::new(hf.bt[i * m + j], 0.0);
                 for l in lo..n {
-                    r += m_orig[i * n + l] * x[l * m + j];
+                    r -= x[l * m + j] * hrow[l];
                 }
                 res = res.max(cabs1(r));
                 norm_b = norm_b.max(hf.bt[i * m + j].abs());
@@ -346,7 +348,7 @@ impl FreqResponseEvaluator {
             return Err(Error::invalid("frequency", format!("{f} Hz is not finite")));
         }
         let pm = self.p * self.m;
-        let chunk = 256;
+        let chunk = 64;
         let modal = self.modal_for(freqs_hz.len());
         let one_chunk = |fs: &[f64]| -> Result<ChunkOut> {
             let mut work = Vec::new();

@@ -1,10 +1,12 @@
 //! Orthogonal reduction to upper Hessenberg form, A = Q H Qᵀ, by Householder reflections
-//! (Golub & Van Loan, *Matrix Computations*, Alg. 7.4.2), with Q accumulated explicitly.
-//!
-//! Written here rather than taken from faer because the frequency-response solver needs Q as a
-//! plain matrix to transform B and C, and H in a dense row-major array for its O(n²) sweeps.
+//! (Golub & Van Loan, *Matrix Computations*, Alg. 7.4.2): faer's blocked reduction
+//! (`faer::linalg::evd::hessenberg::hessenberg_in_place`, the first stage of its
+//! eigensolver), then Q formed explicitly from the block Householder sequence, because the
+//! frequency-response solver transforms B and C by it and sweeps H row by row.
 
-use faer::Mat;
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::{evd, householder, qr};
+use faer::{Conj, Mat, Par};
 
 /// Result of [`hessenberg`]: `a = q · h · qᵀ`, `h` upper Hessenberg, `q` orthogonal.
 #[derive(Debug, Clone)]
@@ -15,61 +17,40 @@ pub struct Hessenberg {
     pub q: Mat<f64>,
 }
 
-/// Reduce the square matrix `a` to Hessenberg form.
+/// Reduce the square matrix `a` to Hessenberg form (faer's global parallelism).
 pub fn hessenberg(a: &Mat<f64>) -> Hessenberg {
+    hessenberg_par(a, faer::get_global_parallelism())
+}
+
+/// [`hessenberg`] with the parallelism passed explicitly.
+pub fn hessenberg_par(a: &Mat<f64>, par: Par) -> Hessenberg {
     let n = a.nrows();
     let mut h = a.clone();
     let mut q = Mat::<f64>::identity(n, n);
-    let mut v = vec![0.0; n];
-    let mut w = vec![0.0; n];
-    for k in 0..n.saturating_sub(2) {
-        // Householder vector for h[k+1.., k]
-        let mut alpha = 0.0;
-        for i in (k + 1)..n {
-            alpha += h[(i, k)] * h[(i, k)];
-        }
-        let alpha = alpha.sqrt();
-        if alpha == 0.0 {
-            continue;
-        }
-        let x0 = h[(k + 1, k)];
-        let sign = if x0 >= 0.0 { 1.0 } else { -1.0 };
-        v[k + 1] = x0 + sign * alpha;
-        for i in (k + 2)..n {
-            v[i] = h[(i, k)];
-        }
-        let vnorm2: f64 = ((k + 1)..n).map(|i| v[i] * v[i]).sum();
-        if vnorm2 == 0.0 {
-            continue;
-        }
-        let beta = 2.0 / vnorm2;
-        let vk = &v[(k + 1)..n];
-        // h = P h : rows k+1.., all columns from k (column by column: faer is column-major)
-        for j in k..n {
-            let col = &mut h.col_as_slice_mut(j)[(k + 1)..n];
-            let s = beta * col.iter().zip(vk).map(|(x, y)| x * y).sum::<f64>();
-            for (x, y) in col.iter_mut().zip(vk) {
-                *x -= s * y;
-            }
-        }
-        // h = h P and q = q P : w = M v over the columns k+1.., then M −= β w vᵀ column-wise
-        for m in [&mut h, &mut q] {
-            w.iter_mut().for_each(|x| *x = 0.0);
-            for (j, &vj) in ((k + 1)..n).zip(vk) {
-                for (wi, x) in w.iter_mut().zip(m.col_as_slice(j)) {
-                    *wi += x * vj;
-                }
-            }
-            for (j, &vj) in ((k + 1)..n).zip(vk) {
-                let f = beta * vj;
-                for (x, wi) in m.col_as_slice_mut(j).iter_mut().zip(&w) {
-                    *x -= f * wi;
-                }
-            }
-        }
-        h[(k + 1, k)] = -sign * alpha;
-        for i in (k + 2)..n {
-            h[(i, k)] = 0.0;
+    if n < 3 {
+        return Hessenberg { h, q };
+    }
+    let bs = qr::no_pivoting::factor::recommended_block_size::<f64>(n - 1, n - 1);
+    let mut hh = Mat::<f64>::zeros(bs, n - 1);
+    let req = StackReq::any_of(&[
+        evd::hessenberg::hessenberg_in_place_scratch::<f64>(n, bs, par, Default::default()),
+        householder::apply_block_householder_sequence_on_the_right_in_place_scratch::<f64>(n - 1, bs, n - 1),
+    ]);
+    let mut buf = MemBuffer::new(req);
+    let stack = MemStack::new(&mut buf);
+    evd::hessenberg::hessenberg_in_place(h.as_mut(), hh.as_mut(), par, stack, Default::default());
+    householder::apply_block_householder_sequence_on_the_right_in_place_with_conj(
+        h.as_ref().submatrix(1, 0, n - 1, n - 1),
+        hh.as_ref(),
+        Conj::No,
+        q.as_mut().submatrix_mut(1, 1, n - 1, n - 1),
+        par,
+        stack,
+    );
+    // Below the subdiagonal h holds the Householder vectors: zero them.
+    for j in 0..n {
+        for i in (j + 2)..n {
+            h[(i, j)] = 0.0;
         }
     }
     Hessenberg { h, q }
@@ -81,7 +62,12 @@ mod tests {
 
     #[test]
     fn reconstructs_and_is_orthogonal() {
-        let n = 9;
+        for n in [1, 2, 3, 9, 70] {
+            reconstructs(n);
+        }
+    }
+
+    fn reconstructs(n: usize) {
         let a = Mat::from_fn(n, n, |i, j| {
             ((i * 7 + j * 3) % 11) as f64 - 4.0 + if i == j { 2.5 } else { 0.0 }
         });

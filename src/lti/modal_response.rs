@@ -52,11 +52,13 @@ pub struct ModalForm {
     lambda: Vec<C64>,
     /// B̃ = V⁻¹ B, row-major n×m.
     bt: Vec<C64>,
-    /// C̃ = C V, row-major p×n.
+    /// C̃ = C V stored mode by mode (n×p row-major: entry (i, k) is c̃_ki).
     ct: Vec<C64>,
+    /// e_i |b̃_ij| (n×m row-major): the backward-bound terms without the resolvent.
+    eb: Vec<f64>,
+    /// |c̃_ki| |b̃_ij| (n×p×m): the cancellation-sum terms without the resolvent.
+    cb: Vec<f64>,
     d: Vec<f64>,
-    /// ‖A v_i − λ_i v_i‖₂.
-    e: Vec<f64>,
     /// ‖V B̃_j − b_j‖₂ per input.
     beta: Vec<f64>,
     /// ‖b_j‖₂ per input.
@@ -82,113 +84,157 @@ pub struct ModalScratch {
     sum_abs: Vec<f64>,
 }
 
-/// `|Re z| + |Im z|` ≥ |z| (within √2): keeps `hypot` out of the per-point loop; both uses
-/// (the backward bound and the cancellation sum) only grow by it, so they stay on the safe side.
-#[inline]
-fn cabs1(z: C64) -> f64 {
-    z.re.abs() + z.im.abs()
-}
-
-fn col_norm(m: &Mat<C64>, j: usize) -> f64 {
-    (0..m.nrows()).map(|i| m[(i, j)].norm_sqr()).sum::<f64>().sqrt()
-}
-
-fn norm_1(m: &Mat<C64>) -> f64 {
-    (0..m.ncols())
-        .map(|j| (0..m.nrows()).map(|i| m[(i, j)].norm()).sum::<f64>())
-        .fold(0.0, f64::max)
-}
-
 impl ModalForm {
     /// Decompose `a` (n×n, balanced) and transform `b`, `c`; `None` if the eigendecomposition
     /// fails or V is singular to working precision.
+    ///
+    /// Everything before the per-point loop is done in real arithmetic on faer's packed real
+    /// eigenvector matrix `V_r` (a complex pair u ± i w stored as the columns u, w), with
+    /// `V = V_r T` and T block diagonal with blocks `[[1, 1], [i, −i]]`: A·V_r is one real
+    /// product, V⁻¹B = T⁻¹ V_r⁻¹ B needs one real LU (a quarter of the flops of a complex one),
+    /// and T, T⁻¹ = ½[[1, −i], [1, i]] only add, subtract and halve, which rounds nothing, so
+    /// the residuals measured on the real form are those of the complex one.
     pub fn new(a: &Mat<f64>, b: &Mat<f64>, c: &Mat<f64>, d: &Mat<f64>) -> Option<Self> {
         let (n, m, p) = (a.nrows(), b.ncols(), c.nrows());
-        let eig = a.eigen().ok()?;
-        let v: Mat<C64> = Mat::from_fn(n, n, |i, j| {
-            let z = eig.U()[(i, j)];
-            C64::new(z.re, z.im)
-        });
-        let lambda: Vec<C64> = (0..n)
-            .map(|i| {
-                let z = eig.S()[i];
-                C64::new(z.re, z.im)
-            })
-            .collect();
-        // A V as two real products (A is real): half the flops of a complex product.
-        let (v_re, v_im) = (
-            Mat::<f64>::from_fn(n, n, |i, j| v[(i, j)].re),
-            Mat::<f64>::from_fn(n, n, |i, j| v[(i, j)].im),
-        );
-        let (av_re, av_im) = (a * &v_re, a * &v_im);
-        let e: Vec<f64> = (0..n)
-            .map(|j| {
+        let par = faer::get_global_parallelism();
+        let (lambda, mut vr) = super::dense::eigen_real_packed(a.as_ref(), par).ok()?;
+        // Column groups: (first column, 1 for a real eigenvalue or 2 for a pair).
+        let mut groups = Vec::with_capacity(n);
+        let mut j = 0;
+        while j < n {
+            let w = if lambda[j].im != 0.0 && j + 1 < n { 2 } else { 1 };
+            groups.push((j, w));
+            j += w;
+        }
+        // Unit 2-norm complex eigenvectors (‖u‖² + ‖w‖² = 1): κ(V) is then near its minimum
+        // over column scalings (van der Sluis).
+        for &(j, w) in &groups {
+            let nrm = (j..j + w)
+                .map(|k| vr.col(k).iter().map(|x| x * x).sum::<f64>())
+                .sum::<f64>()
+                .sqrt();
+            if !(nrm > 0.0 && nrm.is_finite()) {
+                return None;
+            }
+            for k in j..j + w {
+                vr.col_mut(k).iter_mut().for_each(|x| *x /= nrm);
+            }
+        }
+        let av = a * &vr;
+        // e_i = ‖A v_i − λ_i v_i‖₂; for v = u + i w, λ = α + iβ:
+        // A v − λ v = (A u − α u + β w) + i (A w − α w − β u); the conjugate has the same norm.
+        let mut e = vec![0.0; n];
+        for &(j, w) in &groups {
+            let (al, be) = (lambda[j].re, lambda[j].im);
+            let au = av.col_as_slice(j);
+            let u = vr.col_as_slice(j);
+            let r2 = if w == 1 {
+                au.iter().zip(u).map(|(x, y)| (x - al * y).powi(2)).sum::<f64>()
+            } else {
+                let aw = av.col_as_slice(j + 1);
+                let wv = vr.col_as_slice(j + 1);
                 (0..n)
-                    .map(|i| (C64::new(av_re[(i, j)], av_im[(i, j)]) - v[(i, j)] * lambda[j]).norm_sqr())
+                    .map(|i| {
+                        (au[i] - al * u[i] + be * wv[i]).powi(2) + (aw[i] - al * wv[i] - be * u[i]).powi(2)
+                    })
                     .sum::<f64>()
-                    .sqrt()
-            })
-            .collect();
-        let lu = v.partial_piv_lu();
-        let bc: Mat<C64> = Mat::from_fn(n, m, |i, j| C64::new(b[(i, j)], 0.0));
-        let btm = lu.solve(&bc);
-        let back = &v * &btm - &bc;
-        let beta: Vec<f64> = (0..m).map(|j| col_norm(&back, j)).collect();
-        let bnorm: Vec<f64> = (0..m).map(|j| col_norm(&bc, j)).collect();
-        let cc: Mat<C64> = Mat::from_fn(p, n, |i, j| C64::new(c[(i, j)], 0.0));
-        let ctm = &cc * &v;
-        // Hager's estimate of ‖V⁻¹‖₁ (Higham 1988, complex version).
-        let mut x = Mat::<C64>::from_fn(n, 1, |_, _| C64::new(1.0 / n as f64, 0.0));
-        let mut est = 0.0;
-        for it in 0..5 {
-            let y = lu.solve(&x);
-            est = (0..n).map(|i| y[(i, 0)].norm()).sum::<f64>();
-            let xi = Mat::<C64>::from_fn(n, 1, |i, _| {
-                let yi = y[(i, 0)];
-                if yi.norm() > 0.0 {
-                    yi / yi.norm()
+            };
+            e[j] = r2.sqrt();
+            if w == 2 {
+                e[j + 1] = e[j];
+            }
+        }
+        let lu = vr.partial_piv_lu();
+        // Y = V_r⁻¹ B; B̃ = T⁻¹ Y: rows (y_u − i y_w)/2, (y_u + i y_w)/2 for a pair.
+        let y = lu.solve(b);
+        let back = &vr * &y - b;
+        let beta: Vec<f64> = (0..m).map(|j| back.col(j).norm_l2()).collect();
+        let bnorm: Vec<f64> = (0..m).map(|j| b.col(j).norm_l2()).collect();
+        let zero = C64::new(0.0, 0.0);
+        let mut bt = vec![zero; n * m];
+        for &(j, w) in &groups {
+            for k in 0..m {
+                if w == 1 {
+                    bt[j * m + k] = C64::new(y[(j, k)], 0.0);
                 } else {
-                    C64::new(1.0, 0.0)
+                    let (yu, yw) = (y[(j, k)], y[(j + 1, k)]);
+                    bt[j * m + k] = C64::new(0.5 * yu, -0.5 * yw);
+                    bt[(j + 1) * m + k] = C64::new(0.5 * yu, 0.5 * yw);
                 }
-            });
-            let z = lu.solve_adjoint(&xi);
+            }
+        }
+        // C̃ = C V = (C V_r) T: columns c·u + i c·w, c·u − i c·w for a pair.
+        let cv = c * &vr;
+        let mut ct = vec![zero; p * n];
+        for &(j, w) in &groups {
+            for k in 0..p {
+                if w == 1 {
+                    ct[j * p + k] = C64::new(cv[(k, j)], 0.0);
+                } else {
+                    let (cu, cw) = (cv[(k, j)], cv[(k, j + 1)]);
+                    ct[j * p + k] = C64::new(cu, cw);
+                    ct[(j + 1) * p + k] = C64::new(cu, -cw);
+                }
+            }
+        }
+        // κ₁(V) = ‖V‖₁ ‖V⁻¹‖₁ with V⁻¹ = T⁻¹ V_r⁻¹, ‖T⁻¹‖₁ ≤ 1: ‖V⁻¹‖₁ ≤ ‖V_r⁻¹‖₁, estimated by
+        // Hager's method (Higham 1988) on the real LU.
+        let mut x = Mat::<f64>::from_fn(n, 1, |_, _| 1.0 / n as f64);
+        let mut est: f64 = 0.0;
+        for it in 0..5 {
+            let yv = lu.solve(&x);
+            est = est.max(yv.col(0).iter().map(|v| v.abs()).sum::<f64>());
+            let xi = Mat::<f64>::from_fn(n, 1, |i, _| if yv[(i, 0)] >= 0.0 { 1.0 } else { -1.0 });
+            let z = lu.solve_transpose(&xi);
             let (jmax, zmax) =
                 (0..n)
-                    .map(|i| (i, z[(i, 0)].norm()))
+                    .map(|i| (i, z[(i, 0)].abs()))
                     .fold((0, -1.0), |acc, t| if t.1 > acc.1 { t } else { acc });
-            let ztx: f64 = (0..n).map(|i| (z[(i, 0)].conj() * x[(i, 0)]).re).sum();
+            let ztx: f64 = (0..n).map(|i| z[(i, 0)] * x[(i, 0)]).sum();
             if it > 0 && zmax <= ztx {
                 break;
             }
-            x = Mat::from_fn(n, 1, |i, _| C64::new(if i == jmax { 1.0 } else { 0.0 }, 0.0));
+            x = Mat::from_fn(n, 1, |i, _| if i == jmax { 1.0 } else { 0.0 });
         }
-        let kappa = norm_1(&v) * est;
-
-        let row_major = |x: &Mat<C64>| {
-            let mut out = Vec::with_capacity(x.nrows() * x.ncols());
-            for i in 0..x.nrows() {
-                for j in 0..x.ncols() {
-                    out.push(x[(i, j)]);
+        // ‖V‖₁: the column sums of |u ± i w|.
+        let mut norm_v: f64 = 0.0;
+        for &(j, w) in &groups {
+            let u = vr.col_as_slice(j);
+            let s = if w == 1 {
+                u.iter().map(|x| x.abs()).sum::<f64>()
+            } else {
+                let wv = vr.col_as_slice(j + 1);
+                u.iter().zip(wv).map(|(a, b)| a.hypot(*b)).sum::<f64>()
+            };
+            norm_v = norm_v.max(s);
+        }
+        let kappa = norm_v * est;
+        let eb: Vec<f64> = (0..n * m).map(|ij| e[ij / m] * bt[ij].norm()).collect();
+        let mut cb = vec![0.0; n * p * m];
+        for i in 0..n {
+            for k in 0..p {
+                let ck = ct[i * p + k].norm();
+                for j in 0..m {
+                    cb[(i * p + k) * m + j] = ck * bt[i * m + j].norm();
                 }
             }
-            out
-        };
+        }
         let ok = kappa.is_finite()
             && e.iter().chain(&beta).all(|v| v.is_finite())
-            && btm.norm_max().is_finite()
-            && ctm.norm_max().is_finite();
+            && bt.iter().chain(&ct).all(|z| z.re.is_finite() && z.im.is_finite());
         ok.then(|| ModalForm {
             n,
             m,
             p,
             lambda,
-            bt: row_major(&btm),
-            ct: row_major(&ctm),
+            bt,
+            ct,
+            eb,
+            cb,
             d: (0..p)
                 .flat_map(|i| (0..m).map(move |j| (i, j)))
                 .map(|(i, j)| d[(i, j)])
                 .collect(),
-            e,
             beta,
             bnorm,
             kappa,
@@ -206,15 +252,22 @@ impl ModalForm {
         rho.extend_from_slice(&self.beta);
         sum_abs.clear();
         sum_abs.resize(p * m, 0.0);
+        // Per mode: w = 1/(s − λ_i) and r = |w|; the absolute sums use the precomputed
+        // |c̃_ki||b̃_ij| and e_i|b̃_ij| times r, exact absolute values at one square root per mode.
         for i in 0..n {
-            let w = (s - self.lambda[i]).inv();
-            for j in 0..m {
-                let y = self.bt[i * m + j] * w;
-                rho[j] += self.e[i] * cabs1(y);
+            let dz = s - self.lambda[i];
+            let inv2 = 1.0 / dz.norm_sqr();
+            let w = C64::new(dz.re * inv2, -dz.im * inv2);
+            let r = inv2.sqrt();
+            let bti = &self.bt[i * m..(i + 1) * m];
+            let cti = &self.ct[i * p..(i + 1) * p];
+            let cbi = &self.cb[i * p * m..(i + 1) * p * m];
+            for (j, (&b, &eb)) in bti.iter().zip(&self.eb[i * m..(i + 1) * m]).enumerate() {
+                let y = b * w;
+                rho[j] += eb * r;
                 for k in 0..p {
-                    let t = self.ct[k * n + i] * y;
-                    out[k * m + j] += t;
-                    sum_abs[k * m + j] += cabs1(t);
+                    out[k * m + j] += cti[k] * y;
+                    sum_abs[k * m + j] += cbi[k * m + j] * r;
                 }
             }
         }

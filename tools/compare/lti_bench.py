@@ -132,6 +132,7 @@ def main():
     f_hz = np.logspace(np.log10(0.1), np.log10(2000.0), 1_000_000)
     t_np = median_s(lambda: closed_form_numpy(f_hz))
     rows.append(("actuator closed form, 10⁶ freqs", criterion_s("actuator_bode", "closed_form_1e6_freqs_x_and_p"), f"numpy {np.__version__}", t_np))
+    rows.append(("actuator closed form, 10⁶ freqs, into reused buffers", criterion_s("actuator_bode", "closed_form_into_1e6_freqs_x_and_p"), f"numpy {np.__version__}", t_np))
 
     print(f"threads per side: {THREADS}")
     print("| workload | hydrorotor | peer | peer time | peer / hydrorotor |")
