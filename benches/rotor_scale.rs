@@ -1,7 +1,8 @@
 //! Rotor analyses at industrial size (issue 11): uniform rotors of 100, 500, 2000 and 5000
 //! elements (`uniform_rotor`, 404 … 20 004 coordinates) on the sparse path — the 12 lowest
 //! modes at 50 Hz (shift-invert Krylov–Schur), the unbalance response at 1000 speeds (one
-//! sparse complex LU per speed) and a 50-speed Campbell diagram of 12 modes.
+//! banded complex LU per speed) and, up to 500 elements, a 50-speed Campbell diagram of 12
+//! modes.
 use criterion::{criterion_group, criterion_main, Criterion};
 use hydrorotor::progress::NoProgress;
 use hydrorotor::rotor::campbell::campbell_sparse;
@@ -24,6 +25,11 @@ fn bench(c: &mut Criterion) {
         g.bench_function(format!("unbalance1000_uniform_{n}"), |b| {
             b.iter(|| unbalance_response_sparse(black_box(&model), &probe, &speeds, &NoProgress).unwrap())
         });
+        if n > 500 {
+            // 50 modal analyses of 16 modes each: tens of seconds per sample at 2000 and 5000
+            // elements; the whole-command figures come from tools/compare/rotor_scale.py
+            continue;
+        }
         let speeds50: Vec<f64> = (0..50).map(|k| k as f64 * 4.0).collect();
         g.bench_function(format!("campbell50_uniform_{n}"), |b| {
             b.iter(|| campbell_sparse(black_box(&model), &speeds50, 12, &NoProgress).unwrap())

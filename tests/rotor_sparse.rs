@@ -186,3 +186,85 @@ fn size_guard_refuses_dense_giant() {
         "{err}"
     );
 }
+
+/// The banded LU (an FE rotor in its natural order: kl = ku = 7) and faer's general sparse LU
+/// solve Z(s) alike (1e-9 relative); a model whose coordinates are scrambled is renumbered
+/// by reverse Cuthill–McKee to a narrow band and gives the unbalance response of the natural
+/// order (1e-9): the numbering changes only the rounding.
+#[test]
+fn banded_and_general_lu_agree() {
+    use hydrorotor::rotor::sparse::{LuKind, ZSolver};
+    use hydrorotor::rotor::RotorModel;
+    use num_complex::Complex64 as C;
+    let (spec, sp) = models(60);
+    let banded = ZSolver::new(&sp).unwrap();
+    assert_eq!(banded.lu_kind(), LuKind::Banded);
+    assert_eq!(banded.band(), Some((7, 7)));
+    let general = ZSolver::general(&sp).unwrap();
+    assert_eq!(general.lu_kind(), LuKind::General);
+    let f = sp.n_dof();
+    for (s, w) in [
+        (C::new(0.0, 300.0), 300.0),
+        (C::new(-2.0, 1500.0), 800.0),
+        (C::new(0.0, 0.0), 0.0),
+    ] {
+        let b: Vec<C> = (0..f).map(|i| C::new((i as f64 * 0.7).sin(), 1.0)).collect();
+        let mut x1 = b.clone();
+        assert!(banded.factor(s, w, "test").unwrap().solve_in_place(&mut x1));
+        let mut x2 = b.clone();
+        assert!(general.factor(s, w, "test").unwrap().solve_in_place(&mut x2));
+        let scale = x2.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let diff = x1
+            .iter()
+            .zip(&x2)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        assert!(diff < 1e-9 * scale, "s = {s}: {diff:e} of {scale:e}");
+    }
+    // scramble: new coordinate k is old coordinate perm[k]
+    let dense = spec.assemble().unwrap();
+    let perm: Vec<usize> = (0..f).map(|k| (k * 37) % f).collect();
+    let pm = |a: &faer::Mat<f64>| faer::Mat::from_fn(f, f, |i, j| a[(perm[i], perm[j])]);
+    let scrambled = RotorModel {
+        mass: pm(&dense.mass),
+        damping: pm(&dense.damping),
+        gyroscopic: pm(&dense.gyroscopic),
+        stiffness: pm(&dense.stiffness),
+        bearing_jacobian: faer::Mat::from_fn(2, f, |r, j| dense.bearing_jacobian[(r, perm[j])]),
+        unbalance: perm.iter().map(|&o| dense.unbalance[o]).collect(),
+        dof_names: perm.iter().map(|&o| dense.dof_names[o].clone()).collect(),
+        speed_terms: dense
+            .speed_terms
+            .iter()
+            .map(|t| {
+                let mut t = t.clone();
+                let map = t.map.clone();
+                t.map = faer::Mat::from_fn(f, 2, |i, c| map[(perm[i], c)]);
+                t
+            })
+            .collect(),
+    };
+    let sp2 = SparseRotor::from_dense(&scrambled).unwrap();
+    let s2 = ZSolver::new(&sp2).unwrap();
+    assert_eq!(s2.lu_kind(), LuKind::Banded);
+    let (kl, ku) = s2.band().unwrap();
+    assert!(kl + ku <= 40, "RCM band {kl} + {ku}");
+    let speeds: Vec<f64> = (0..40).map(|k| 1.0 + k as f64 * 7.3).collect();
+    let a =
+        unbalance_response_sparse(&sp, &node_probe_sparse(&sp, "20").unwrap(), &speeds, &NoProgress).unwrap();
+    let b = unbalance_response_sparse(
+        &sp2,
+        &node_probe_sparse(&sp2, "20").unwrap(),
+        &speeds,
+        &NoProgress,
+    )
+    .unwrap();
+    for (p, q) in a.iter().zip(&b) {
+        let scale = p.x.norm() + p.y.norm();
+        assert!(
+            (p.x - q.x).norm() + (p.y - q.y).norm() < 1e-9 * scale,
+            "at {} Hz",
+            p.speed_hz
+        );
+    }
+}

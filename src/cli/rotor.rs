@@ -31,7 +31,7 @@ pub enum RotorCmd {
 /// `--solver`: which implementation runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum SolverArg {
-    /// Dense up to 300 coordinates (unbalance: 60), sparse above.
+    /// Dense up to 100 coordinates (unbalance: 16), sparse above.
     Auto,
     /// Dense matrices (the reference; O(f³) per speed).
     Dense,
@@ -83,10 +83,19 @@ fn load(path: &std::path::Path, solver: SolverArg, analysis: Analysis, speeds_hz
 fn path_line(l: &Loaded, what: &str) -> String {
     match l.path() {
         SolverPath::Dense => format!("path: dense ({} coordinates; {what})", l.n_dof()),
-        SolverPath::Sparse => format!(
-            "path: sparse ({} coordinates; {what}; sparse LU, shift-invert Krylov–Schur for modes)",
-            l.n_dof()
-        ),
+        SolverPath::Sparse => {
+            let lu = match l {
+                Loaded::Sparse(m) => match m.band() {
+                    Some((kl, ku)) => format!("banded LU, {kl} + {ku} diagonals"),
+                    None => "general sparse LU".to_string(),
+                },
+                Loaded::Dense(_) => unreachable!("the sparse path holds a sparse model"),
+            };
+            format!(
+                "path: sparse ({} coordinates; {what}; {lu}, shift-invert Krylov–Schur for modes)",
+                l.n_dof()
+            )
+        }
     }
 }
 

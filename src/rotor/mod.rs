@@ -6,14 +6,15 @@
 //! - [`modal`]: damped eigen-analysis at a speed, whirl direction.
 //! - [`campbell`]: modes over speed, tracked by MAC; critical speeds.
 //! - [`unbalance`]: steady unbalance response and orbits vs speed.
-//! - [`sparse`]: [`SparseRotor`], the same model on one sparse pattern, and the sparse LU of
-//!   Z(s) reused over speeds; [`sparse_modal`]: a few modes by shift-invert Krylov–Schur
+//! - [`sparse`]: [`SparseRotor`], the same model on one sparse pattern, and the LU of Z(s)
+//!   reused over speeds — banded ([`banded`]) for an FE rotor, faer's sparse LU otherwise; [`sparse_modal`]: a few modes by shift-invert Krylov–Schur
 //!   ([`krylov`]); [`size`]: memory estimates and the size guard, and the automatic choice
 //!   between the dense and the sparse path.
 //! - [`ross`]: ROSS 2.x rotor files read into the FE form; the actuator as a ROSS bearing.
 //! - [`table`]: interpolation of bearing coefficient tables in speed.
 //! - [`reduction`]: Ritz reduction to a few modes (optionally with static correction).
 
+pub mod banded;
 pub mod builder;
 pub mod campbell;
 pub mod critical;

@@ -55,15 +55,14 @@ impl SolverPath {
 }
 
 /// Modal analyses and Campbell diagrams of models with more coordinates than this run on the
-/// sparse path when the caller lets the size choose. Measured on this (loaded) machine: at 224
-/// coordinates (the ROSS compressor) a 50-speed Campbell of 12 modes took 61 s dense and 73 s
-/// sparse, at 404 coordinates 12 modes took 0.17 s sparse against 0.53 s dense.
-pub const DENSE_MAX_DOF_MODAL: usize = 300;
+/// sparse path when the caller lets the size choose. Measured (this 2-core machine, shared with
+/// two other builds) with the banded LU, 50-speed Campbell of 12 modes on uniform rotors: at 64
+/// coordinates dense 1.3 s, sparse 2.4 s; at 224 coordinates dense 32 s, sparse 2.8 s.
+pub const DENSE_MAX_DOF_MODAL: usize = 100;
 
-/// Unbalance responses of models with more coordinates than this run sparse (at 224
-/// coordinates 1000 speeds took 3.9 s sparse; dense 2.4 s on an idle machine when issue 11 was
-/// filed, about ten times that under this session's load).
-pub const DENSE_MAX_DOF_UNBALANCE: usize = 60;
+/// Unbalance responses of models with more coordinates than this run sparse (1000 speeds at
+/// 64 coordinates: dense 0.11 s, banded 0.02 s; at 224: dense 2.0 s, banded 0.08 s).
+pub const DENSE_MAX_DOF_UNBALANCE: usize = 16;
 
 /// The path chosen automatically for `analysis` on `n_dof` coordinates.
 pub fn auto_path(n_dof: usize, analysis: Analysis) -> SolverPath {

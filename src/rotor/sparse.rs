@@ -11,6 +11,7 @@
 //! Speed-dependent bearing terms keep the [`SpeedTerm`] of the dense model (T is f×2, O(N));
 //! their entries T·K_b(Ω)·Tᵀ are added on the pattern positions of the non-zero rows of T.
 
+use super::banded::{BandLu, BandPlan};
 use super::model::{RotorModel, SpeedTerm};
 use crate::error::{Error, Result};
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
@@ -221,6 +222,12 @@ impl SparseRotor {
         self.row_idx.len()
     }
 
+    /// (sub-, super-) diagonals of the band [`ZSolver`] factorises (natural or reverse
+    /// Cuthill–McKee order), or `None` when it uses the general sparse LU.
+    pub fn band(&self) -> Option<(usize, usize)> {
+        BandPlan::new(&self.col_ptr, &self.row_idx).map(|p| (p.kl, p.ku))
+    }
+
     /// Index of the coordinate called `name`.
     pub fn dof_index(&self, name: &str) -> Option<usize> {
         self.dof_names.iter().position(|n| n == name)
@@ -312,6 +319,29 @@ impl SparseRotor {
                 self.stiffness[p] + s * pv + s2 * self.mass[p]
             })
             .collect();
+        self.add_speed_terms(s, speed_rad_s, |p, v| z[p] += v);
+        z
+    }
+
+    /// Add Z(s) at spin `speed_rad_s` into `out`: the value of pattern position p goes to
+    /// `out[slots[p]]` (a banded storage, for instance).
+    pub fn dynamic_stiffness_scatter(
+        &self,
+        s: Complex64,
+        speed_rad_s: f64,
+        slots: &[usize],
+        out: &mut [Complex64],
+    ) {
+        let s2 = s * s;
+        for (p, &q) in slots.iter().enumerate() {
+            let pv = self.damping[p] + speed_rad_s * self.gyroscopic[p];
+            out[q] += self.stiffness[p] + s * pv + s2 * self.mass[p];
+        }
+        self.add_speed_terms(s, speed_rad_s, |p, v| out[slots[p]] += v);
+    }
+
+    /// The speed terms T·(K_b(Ω) + s·C_b(Ω))·Tᵀ, entry by entry: `add(pattern position, value)`.
+    fn add_speed_terms(&self, s: Complex64, speed_rad_s: f64, mut add: impl FnMut(usize, Complex64)) {
         for (t, slots) in self.speed_terms.iter().zip(&self.term_slots) {
             let k = t.stiffness_at(speed_rad_s);
             let c = t.damping_at(speed_rad_s);
@@ -321,10 +351,9 @@ impl SparseRotor {
                 let quad = |m: [f64; 4]| {
                     ta[0] * (m[0] * tb[0] + m[1] * tb[1]) + ta[1] * (m[2] * tb[0] + m[3] * tb[1])
                 };
-                z[p] += quad(k) + s * quad(c);
+                add(p, quad(k) + s * quad(c));
             }
         }
-        z
     }
 
     /// y = Z x for values `z` on the pattern (from [`SparseRotor::dynamic_stiffness_values`]).
@@ -407,58 +436,180 @@ impl SparseRotor {
     }
 }
 
-/// A sparse LU of Z(s) that reuses one symbolic analysis (fill-reducing ordering) for every
-/// s and speed: the numeric factorisation and the solves are O(nnz(L+U)).
+/// Which factorisation [`ZSolver`] uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LuKind {
+    /// Banded LU ([`super::banded`]): natural or reverse Cuthill–McKee order, O(n·b²).
+    Banded,
+    /// faer's general sparse LU with its fill-reducing ordering (the fallback for wide bands).
+    General,
+}
+
+enum ZKind {
+    Band {
+        plan: BandPlan,
+        /// Band-storage index of every pattern position.
+        slots: Vec<usize>,
+    },
+    General {
+        symbolic: SymbolicSparseColMat<usize>,
+        lu_symbolic: SymbolicLu<usize>,
+    },
+}
+
+/// The LU of Z(s) for every s and speed on one analysis of the pattern: a banded LU when the
+/// pattern (in its natural or reverse Cuthill–McKee order) is narrow — an FE rotor — and
+/// faer's general sparse LU (one symbolic analysis) otherwise. Factorisation and solves cost
+/// O(n·b²) and O(n·b) for a band b, O(nnz(L+U)) on the general path.
 pub struct ZSolver<'a> {
     model: &'a SparseRotor,
-    symbolic: SymbolicSparseColMat<usize>,
-    lu_symbolic: SymbolicLu<usize>,
+    kind: ZKind,
 }
 
 /// Z(s) factorised at one (s, speed).
-pub struct ZFactor {
-    lu: Lu<usize, Complex64>,
+pub enum ZFactor<'s> {
+    /// Banded LU and the numbering it uses.
+    Band {
+        /// The factorisation (its storage is reused by [`ZSolver::factor_into`]).
+        lu: BandLu,
+        /// The band plan of the solver.
+        plan: &'s BandPlan,
+    },
+    /// General sparse LU.
+    General(Box<Lu<usize, Complex64>>),
 }
 
 impl<'a> ZSolver<'a> {
-    /// Analyse the pattern of `model` once.
+    /// Analyse the pattern of `model` once; banded when narrow, general sparse otherwise.
     pub fn new(model: &'a SparseRotor) -> Result<Self> {
+        match BandPlan::new(&model.col_ptr, &model.row_idx) {
+            Some(plan) => {
+                let mut slots = Vec::with_capacity(model.nnz());
+                for j in 0..model.n {
+                    for &i in &model.row_idx[model.col_ptr[j]..model.col_ptr[j + 1]] {
+                        slots.push(plan.slot(i, j));
+                    }
+                }
+                Ok(ZSolver {
+                    model,
+                    kind: ZKind::Band { plan, slots },
+                })
+            }
+            None => Self::general(model),
+        }
+    }
+
+    /// The general sparse LU whatever the band (the reference of the banded path in tests).
+    pub fn general(model: &'a SparseRotor) -> Result<Self> {
         let symbolic = model.symbolic()?;
         let lu_symbolic = SymbolicLu::try_new(symbolic.as_ref())
             .map_err(|e| Error::numerical("sparse LU", format!("symbolic analysis failed: {e:?}")))?;
         Ok(ZSolver {
             model,
-            symbolic,
-            lu_symbolic,
+            kind: ZKind::General {
+                symbolic,
+                lu_symbolic,
+            },
         })
     }
 
+    /// The factorisation in use.
+    pub fn lu_kind(&self) -> LuKind {
+        match self.kind {
+            ZKind::Band { .. } => LuKind::Banded,
+            ZKind::General { .. } => LuKind::General,
+        }
+    }
+
+    /// (sub-, super-) diagonals of the band, if banded.
+    pub fn band(&self) -> Option<(usize, usize)> {
+        match &self.kind {
+            ZKind::Band { plan, .. } => Some((plan.kl, plan.ku)),
+            ZKind::General { .. } => None,
+        }
+    }
+
+    fn singular(what: &str, s: Complex64, speed_rad_s: f64, detail: String) -> Error {
+        Error::numerical(
+            what,
+            format!(
+                "Z(s) = Q + sP + s²M is singular at s = {s:.6e} 1/s, speed {:.6} Hz ({detail})",
+                speed_rad_s / (2.0 * std::f64::consts::PI)
+            ),
+        )
+    }
+
     /// Factorise Z(s) at spin `speed_rad_s`; `what` names the analysis in errors.
-    pub fn factor(&self, s: Complex64, speed_rad_s: f64, what: &str) -> Result<ZFactor> {
-        let z = SparseColMat::new(
-            self.symbolic.clone(),
-            self.model.dynamic_stiffness_values(s, speed_rad_s),
-        );
-        let lu = Lu::try_new_with_symbolic(self.lu_symbolic.clone(), z.as_ref()).map_err(|e| {
-            Error::numerical(
-                what,
-                format!(
-                    "Z(s) = Q + sP + s²M is singular at s = {s:.6e} 1/s, speed {:.6} Hz ({e:?})",
-                    speed_rad_s / (2.0 * std::f64::consts::PI)
-                ),
-            )
-        })?;
-        Ok(ZFactor { lu })
+    pub fn factor(&self, s: Complex64, speed_rad_s: f64, what: &str) -> Result<ZFactor<'_>> {
+        let mut slot = None;
+        self.factor_into(&mut slot, s, speed_rad_s, what)?;
+        Ok(slot.expect("factor_into sets the factor"))
+    }
+
+    /// As [`ZSolver::factor`], reusing the storage of the factor already in `slot` (a sweep
+    /// over speeds allocates the band once per worker).
+    pub fn factor_into<'s>(
+        &'s self,
+        slot: &mut Option<ZFactor<'s>>,
+        s: Complex64,
+        speed_rad_s: f64,
+        what: &str,
+    ) -> Result<()> {
+        match &self.kind {
+            ZKind::Band { plan, slots } => {
+                let mut lu = match slot.take() {
+                    Some(ZFactor::Band { lu, .. }) => lu,
+                    _ => BandLu::new(plan),
+                };
+                lu.clear();
+                self.model
+                    .dynamic_stiffness_scatter(s, speed_rad_s, slots, lu.storage_mut());
+                lu.factor().map_err(|j| {
+                    Self::singular(what, s, speed_rad_s, format!("zero pivot in banded column {j}"))
+                })?;
+                *slot = Some(ZFactor::Band { lu, plan });
+            }
+            ZKind::General {
+                symbolic,
+                lu_symbolic,
+            } => {
+                let z = SparseColMat::new(
+                    symbolic.clone(),
+                    self.model.dynamic_stiffness_values(s, speed_rad_s),
+                );
+                let lu = Lu::try_new_with_symbolic(lu_symbolic.clone(), z.as_ref())
+                    .map_err(|e| Self::singular(what, s, speed_rad_s, format!("{e:?}")))?;
+                *slot = Some(ZFactor::General(Box::new(lu)));
+            }
+        }
+        Ok(())
     }
 }
 
-impl ZFactor {
+impl ZFactor<'_> {
     /// Solve Z x = b in place; `false` if the result is not finite (a numerically singular Z).
     pub fn solve_in_place(&self, b: &mut [Complex64]) -> bool {
-        use faer::linalg::solvers::SolveCore;
-        let n = b.len();
-        let mut m = faer::MatMut::from_column_major_slice_mut(b, n, 1);
-        self.lu.solve_in_place_with_conj(faer::Conj::No, m.as_mut());
+        match self {
+            ZFactor::Band { lu, plan } => match &plan.new_of {
+                None => lu.solve_in_place(b),
+                Some(p) => {
+                    let mut x = vec![Complex64::new(0.0, 0.0); b.len()];
+                    for (i, &bi) in b.iter().enumerate() {
+                        x[p[i]] = bi;
+                    }
+                    lu.solve_in_place(&mut x);
+                    for (i, bi) in b.iter_mut().enumerate() {
+                        *bi = x[p[i]];
+                    }
+                }
+            },
+            ZFactor::General(lu) => {
+                use faer::linalg::solvers::SolveCore;
+                let n = b.len();
+                let mut m = faer::MatMut::from_column_major_slice_mut(b, n, 1);
+                lu.solve_in_place_with_conj(faer::Conj::No, m.as_mut());
+            }
+        }
         b.iter().all(|c| c.re.is_finite() && c.im.is_finite())
     }
 }

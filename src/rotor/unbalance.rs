@@ -204,24 +204,32 @@ pub fn unbalance_response_sparse(
     });
     speeds_hz
         .par_iter()
-        .map(|&s| {
-            let w = 2.0 * PI * s;
-            let lu = solver.factor(Complex64::new(0.0, w), w, "unbalance response")?;
-            let mut x: Vec<Complex64> = model.unbalance.iter().map(|u| u * (w * w)).collect();
-            if !lu.solve_in_place(&mut x) {
-                return Err(Error::numerical(
-                    "unbalance response",
-                    format!("the dynamic stiffness is singular at {s:.6} Hz (an undamped critical speed)"),
-                ));
-            }
-            let row = |r: usize| -> Complex64 { rows[r].iter().map(|&(k, v)| x[k] * v).sum() };
-            progress.inc(1);
-            Ok(OrbitPoint {
-                speed_hz: s,
-                x: row(0),
-                y: row(1),
-            })
-        })
+        .map_init(
+            || (None, vec![Complex64::new(0.0, 0.0); f]),
+            |(lu, x), &s| {
+                let w = 2.0 * PI * s;
+                solver.factor_into(lu, Complex64::new(0.0, w), w, "unbalance response")?;
+                let lu = lu.as_ref().expect("factor_into sets the factor");
+                for (xi, u) in x.iter_mut().zip(&model.unbalance) {
+                    *xi = u * (w * w);
+                }
+                if !lu.solve_in_place(x) {
+                    return Err(Error::numerical(
+                        "unbalance response",
+                        format!(
+                            "the dynamic stiffness is singular at {s:.6} Hz (an undamped critical speed)"
+                        ),
+                    ));
+                }
+                let row = |r: usize| -> Complex64 { rows[r].iter().map(|&(k, v)| x[k] * v).sum() };
+                progress.inc(1);
+                Ok(OrbitPoint {
+                    speed_hz: s,
+                    x: row(0),
+                    y: row(1),
+                })
+            },
+        )
         .collect()
 }
 

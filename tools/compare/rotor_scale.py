@@ -28,7 +28,7 @@ def uniform_toml(n):
     disk = lambda node, od: (
         f"[[disk]]\nnode = {node}\nwidth_m = 0.07\nouter_diameter_m = {od}\ninner_diameter_m = 0.05\nmaterial = \"steel\"\n")
     bearing = lambda node: (
-        f"[[bearing]]\nnode = {node}\nk_xx_n_m = 1e6\nk_yy_n_m = 1.2e6\nc_xx_ns_m = 200.0\nc_yy_ns_m = 200.0\n")
+        f"[[bearing]]\nnode = {node}\nkxx_n_per_m = 1e6\nkyy_n_per_m = 1.2e6\ncxx_n_s_per_m = 200.0\ncyy_n_s_per_m = 200.0\n")
     return (
         f"actuator_node = {n}\n[[material]]\nname = \"steel\"\ndensity_kg_m3 = 7810.0\n"
         f"youngs_modulus_pa = 211e9\nshear_modulus_pa = 81.2e9\n"
@@ -67,8 +67,8 @@ def uniform_sizes(bin_path, tmp, repeat):
         out = os.path.join(tmp, "out.csv")
         m = best_timed(bin_path, repeat, "rotor", "modal", "--model", path, "--speed-hz", "50", "--modes", "12")
         u = best_timed(bin_path, repeat, "rotor", "unbalance", "--model", path, "--node", str(n // 3),
-                       "--speeds-hz", "1:200:1000", "--out", out)
-        c = best_timed(bin_path, repeat, "rotor", "campbell", "--model", path, "--speeds-hz", "0:200:50",
+                       "--speeds-hz", "1:200", "--speed-points", "1000", "--out", out)
+        c = best_timed(bin_path, repeat, "rotor", "campbell", "--model", path, "--speeds-hz", "0:200", "--speed-points", "50",
                        "--modes", "12", "--out", out)
         rows[n] = (m, u, c)
         print(f"{n:>6} {4 * (n + 1):>6} | {m[0]:>9.3f}s {m[1]:>5.0f}MB | {u[0]:>10.3f}s {u[1]:>5.0f}MB | "
@@ -139,7 +139,7 @@ def compressor(bin_path, tmp, report):
     t_rc = time.perf_counter() - t0
     out = os.path.join(tmp, "comp-campbell.csv")
     wall, rss, text, _ = best_timed(bin_path, 3, "rotor", "campbell", "--model", path, "--speeds-hz",
-                                    f"0:{1150 / (2 * np.pi)!r}:50", "--modes", "12", "--out", out)
+                                    f"0:{1150 / (2 * np.pi)!r}", "--speed-points", "50", "--modes", "12", "--out", out)
     data = np.genfromtxt(out, delimiter=",", names=True, dtype=None, encoding=None)
     last = data[np.isclose(data["speed_hz"], 1150 / (2 * np.pi))]
     ours_last = np.sort(last["freq_hz"])
@@ -162,7 +162,7 @@ def compressor(bin_path, tmp, report):
     t_ru = time.perf_counter() - t0
     out = os.path.join(tmp, "comp-unbalance.csv")
     wall, rss, text, _ = best_timed(bin_path, 3, "rotor", "unbalance", "--model", path, "--node", str(node),
-                                    "--speeds-hz", f"{f_rad[0] / (2 * np.pi)!r}:{f_rad[-1] / (2 * np.pi)!r}:999",
+                                    "--speeds-hz", f"{f_rad[0] / (2 * np.pi)!r}:{f_rad[-1] / (2 * np.pi)!r}", "--speed-points", "999",
                                     "--out", out)
     data = np.genfromtxt(out, delimiter=",", names=True)
     theirs = np.abs(np.asarray(rr.forced_resp)[6 * node, :])
