@@ -26,7 +26,7 @@ type C = Complex64;
 /// Banded factorisation is chosen when its work per coordinate, (kl + 1)(kl + ku + 1), is at
 /// most this many times the stored entries per coordinate of the pattern (an FE rotor:
 /// 8·15 = 120 against 12 entries per coordinate).
-const BAND_WORK_PER_ENTRY: usize = 64;
+pub const BAND_WORK_PER_ENTRY: usize = 64;
 
 /// A numbering of the coordinates and the band it gives.
 #[derive(Debug, Clone)]
