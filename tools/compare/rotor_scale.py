@@ -162,7 +162,7 @@ def compressor(bin_path, tmp, report):
     t_ru = time.perf_counter() - t0
     out = os.path.join(tmp, "comp-unbalance.csv")
     wall, rss, text, _ = best_timed(bin_path, 3, "rotor", "unbalance", "--model", path, "--node", str(node),
-                                    "--speeds-hz", f"{f_rad[0] / (2 * np.pi)!r}:{f_rad[-1] / (2 * np.pi)!r}", "--speed-points", "999",
+                                    "--speeds-hz", f"{float(f_rad[0] / (2 * np.pi))!r}:{float(f_rad[-1] / (2 * np.pi))!r}", "--speed-points", "999",
                                     "--out", out)
     data = np.genfromtxt(out, delimiter=",", names=True)
     theirs = np.abs(np.asarray(rr.forced_resp)[6 * node, :])
