@@ -9,6 +9,7 @@ mod rotor;
 mod simulate;
 mod system;
 mod system_loop;
+mod system_range;
 mod uncertainty;
 
 use clap::{Parser, Subcommand};

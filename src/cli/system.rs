@@ -24,6 +24,9 @@ pub enum SystemCmd {
     Unbalance(UnbalanceArgs),
     /// Design a static output-feedback gain at a rotor speed (LQ cost, Levine–Athans).
     Design(DesignArgs),
+    /// Design an observer-based (LQG) dynamic controller at a rotor speed: LQR on the
+    /// estimated state, Kalman observer from x_L, y_L, ΔP_Vx, ΔP_Vy (velocity estimated).
+    DesignLqg(DesignLqgArgs),
     /// Stability margin (max Re λ) and minimum damping over a speed range.
     Stability(StabilityArgs),
     /// Time simulation of a run-up through the critical speeds.
@@ -132,33 +135,84 @@ pub struct UnbalanceArgs {
 #[derive(Debug, Args)]
 pub struct DesignArgs {
     #[command(flatten)]
-    model: ModelArgs,
-    /// Design speed, Hz.
+    pub(super) model: ModelArgs,
+    /// Design speed, Hz (the single-speed LQ design).
     #[arg(allow_negative_numbers = true, long, default_value_t = 100.0)]
     speed_hz: f64,
+    /// Design one gain over these speeds, Hz: a range `A:B` (with --speed-points) or a list
+    /// `a,b,c` (range design: worst unbalance peak of the runner, tilt and bearing relative to
+    /// the open loop, with a disk-margin floor and a voltage limit at every speed) instead of
+    /// the LQ design at --speed-hz.
+    #[arg(allow_hyphen_values = true, long, conflicts_with_all = ["speed_hz", "weights"])]
+    pub(super) speeds_hz: Option<String>,
+    /// Number of equally spaced speeds of an `A:B` --speeds-hz range.
+    #[arg(allow_negative_numbers = true, long, default_value_t = 100)]
+    pub(super) speed_points: usize,
+    /// Range design: MIMO disk-margin floor at every margin speed.
+    #[arg(allow_negative_numbers = true, long, default_value_t = 0.5)]
+    pub(super) disk_margin_min: f64,
+    /// Range design: limit on the steady unbalance valve voltage |U_V|, V.
+    #[arg(allow_negative_numbers = true, long, default_value_t = 1.0)]
+    pub(super) voltage_limit_v: f64,
+    /// Range design: number of the design speeds (spread evenly) at which the disk margin is
+    /// constrained during the design.
+    #[arg(allow_negative_numbers = true, long, default_value_t = 12)]
+    pub(super) margin_speeds: usize,
+    /// Range design: also design the full-state static gain under the same constraints (from
+    /// the output-feedback result) — what measuring every state would add.
+    #[arg(long)]
+    pub(super) full_state_reference: bool,
+    /// Range design: node whose (x, y) and (α, β) orbits enter the objective besides the
+    /// bearing; the example's runner (node 2) by default.
+    #[arg(allow_negative_numbers = true, long)]
+    pub(super) node: Option<usize>,
     /// Weights file (`[design]` table: displacement_ref_m, voltage_ref_v, equipartition_weight,
     /// structure, max_iterations); defaults when absent.
     #[arg(long)]
     weights: Option<PathBuf>,
     /// Override the gain structure.
     #[arg(long)]
-    structure: Option<GainStructure>,
+    pub(super) structure: Option<GainStructure>,
     /// Starting gain file (needed when the open loop is unstable at the design speed).
     #[arg(long)]
-    start: Option<PathBuf>,
+    pub(super) start: Option<PathBuf>,
     /// Check stability over these speeds after the design (warns where unstable), Hz: a range
-    /// `A:B` (with --check-speed-points) or a list `a,b,c`.
+    /// `A:B` (with --check-speed-points) or a list `a,b,c`; the range design also verifies the
+    /// disk margin at each of these speeds.
+    #[arg(allow_hyphen_values = true, long, default_value = "1:250")]
+    pub(super) check_speeds_hz: String,
+    /// Number of equally spaced speeds of an `A:B` --check-speeds-hz range.
+    #[arg(allow_negative_numbers = true, long, default_value_t = 250)]
+    pub(super) check_speed_points: usize,
+    /// Gain file to write (`.toml`); the gain TOML on stdout when absent.
+    #[arg(long)]
+    pub(super) out: Option<PathBuf>,
+    /// JSON file with the design verdict (checks with their numbers, hints).
+    #[arg(long)]
+    pub(super) verdict: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct DesignLqgArgs {
+    #[command(flatten)]
+    model: ModelArgs,
+    /// Design speed, Hz.
+    #[arg(allow_negative_numbers = true, long, default_value_t = 100.0)]
+    speed_hz: f64,
+    /// Sensor noise of the observer relative to each measured signal's scale (smaller: faster
+    /// observer).
+    #[arg(allow_negative_numbers = true, long, default_value_t = hydrorotor::system::dynamic::DEFAULT_NOISE_RATIO)]
+    noise_ratio: f64,
+    /// Check closed-loop stability over these speeds after the design, Hz: a range `A:B` (with
+    /// --check-speed-points) or a list `a,b,c`.
     #[arg(allow_hyphen_values = true, long, default_value = "1:250")]
     check_speeds_hz: String,
     /// Number of equally spaced speeds of an `A:B` --check-speeds-hz range.
     #[arg(allow_negative_numbers = true, long, default_value_t = 250)]
     check_speed_points: usize,
-    /// Gain file to write (`.toml`); the gain TOML on stdout when absent.
+    /// Controller file to write (continuous state-space `.json`); on stdout when absent.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// JSON file with the design verdict (checks with their numbers, hints).
-    #[arg(long)]
-    verdict: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -234,9 +288,17 @@ pub struct RunupArgs {
 
 #[derive(Debug, Args)]
 pub struct ExportArgs {
-    /// Gain file.
+    /// Static gain file (TOML).
+    #[arg(long, required_unless_present = "controller", conflicts_with = "controller")]
+    gain: Option<PathBuf>,
+    /// Dynamic controller file (continuous state-space JSON, inputs the six measured signals,
+    /// outputs u_vx_v, u_vy_v; `system design-lqg` writes one).
     #[arg(long)]
-    gain: PathBuf,
+    controller: Option<PathBuf>,
+    /// Also write C99 code `<NAME>.h` and `<NAME>.c` (functions `<NAME>_init`, `<NAME>_step`)
+    /// beside --out.
+    #[arg(long)]
+    c_prefix: Option<String>,
     /// Sample rate of the real-time target, Hz.
     #[arg(allow_negative_numbers = true, long)]
     sample_rate_hz: f64,
@@ -260,6 +322,7 @@ pub fn run(cmd: SystemCmd) -> anyhow::Result<()> {
         SystemCmd::Modal(a) => modal(a),
         SystemCmd::Unbalance(a) => unbalance(a),
         SystemCmd::Design(a) => design(a),
+        SystemCmd::DesignLqg(a) => design_lqg_cmd(a),
         SystemCmd::Stability(a) => stability(a),
         SystemCmd::Runup(a) => runup(a),
         SystemCmd::Export(a) => export(a),
@@ -471,6 +534,9 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
         a.check_speeds_hz.contains(':').then_some(a.check_speed_points),
         "--check-speed-points",
     )?;
+    if a.speeds_hz.is_some() {
+        return super::system_range::design(&a, &check_speeds);
+    }
     if !(a.speed_hz.is_finite() && a.speed_hz >= 0.0 && a.speed_hz <= hydrorotor::limits::MAX_SPEED_HZ) {
         return Err(Error::out_of_range("--speed-hz", a.speed_hz, "must be 0…1e5 Hz").into());
     }
@@ -565,6 +631,76 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
     }
     super::common::judge(&verdict)?;
     write_or_stdout(a.out.as_deref(), &g.to_toml_string()?)?;
+    if let Some(p) = &a.out {
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+fn design_lqg_cmd(a: DesignLqgArgs) -> anyhow::Result<()> {
+    use hydrorotor::system::dynamic::{design_lqg, eigenvalues_dynamic};
+    use hydrorotor::verdict::{Bound, Check, Verdict};
+    if let Some(p) = &a.out {
+        super::common::out_format("--out", p, &[super::common::OutFormat::Json])?;
+    }
+    let speeds = super::common::parse_speeds(
+        "--check-speeds-hz",
+        &a.check_speeds_hz,
+        a.check_speeds_hz.contains(':').then_some(a.check_speed_points),
+        "--check-speed-points",
+    )?;
+    if !(a.speed_hz.is_finite() && a.speed_hz >= 0.0 && a.speed_hz <= hydrorotor::limits::MAX_SPEED_HZ) {
+        return Err(Error::out_of_range("--speed-hz", a.speed_hz, "must be 0…1e5 Hz").into());
+    }
+    let (ex, act) = load_model(&a.model)?;
+    let k = design_lqg(
+        &ex.rotor,
+        &act,
+        a.speed_hz,
+        &DesignWeights::default(),
+        a.noise_ratio,
+    )
+    .map_err(|e| anyhow::anyhow!("--noise-ratio/--speed-hz: {e}"))?;
+    let text = k
+        .to_file(&format!(
+            "hydrorotor LQG controller designed at {} Hz, observer noise ratio {}",
+            a.speed_hz, a.noise_ratio
+        ))
+        .to_json_string()?;
+    let mut worst = (f64::NAN, f64::NEG_INFINITY);
+    for &s in &speeds {
+        let re = eigenvalues_dynamic(&ex.rotor, &act, &k, s)?
+            .iter()
+            .map(|l| l.re)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if re > worst.1 {
+            worst = (s, re);
+        }
+    }
+    eprintln!(
+        "LQG controller ({} states) at {} Hz; closed loop over {}–{} Hz: max Re λ = {:.4e} 1/s at {} Hz",
+        k.n_states(),
+        a.speed_hz,
+        speeds[0],
+        speeds[speeds.len() - 1],
+        worst.1,
+        worst.0,
+    );
+    let mut v = Verdict::new("system design-lqg");
+    v.push(Check::new(
+        "closed-loop max Re λ over the check speeds (1/s)",
+        worst.1,
+        Bound::AtMost,
+        0.0,
+        format!(
+            "the least stable closed-loop eigenvalue over {}–{} Hz, at {} Hz; ≥ 0 means the plant with this controller is unstable there",
+            speeds[0],
+            speeds[speeds.len() - 1],
+            worst.0
+        ),
+    ));
+    super::common::judge(&v)?;
+    write_or_stdout(a.out.as_deref(), &text)?;
     if let Some(p) = &a.out {
         eprintln!("wrote {}", p.display());
     }
@@ -843,15 +979,55 @@ fn runup_svg(t: &CsvTable, a: &RunupArgs) -> Result<String> {
 }
 
 fn export(a: ExportArgs) -> anyhow::Result<()> {
-    let g = StaticGain::load(&a.gain)?;
-    hydrorotor::error::require_positive("--sample-rate-hz", a.sample_rate_hz)?;
-    let d = discrete_controller(&g, a.sample_rate_hz)?;
     use super::common::OutFormat;
-    let text = match super::common::out_format("--out", &a.out, &[OutFormat::Json, OutFormat::Toml])? {
+    use hydrorotor::system::dynamic::DynamicController;
+    hydrorotor::error::require_positive("--sample-rate-hz", a.sample_rate_hz)?;
+    let format = super::common::out_format("--out", &a.out, &[OutFormat::Json, OutFormat::Toml])?;
+    if let Some(prefix) = &a.c_prefix {
+        hydrorotor::lti::c_code::check_prefix(prefix)
+            .map_err(|e| Error::invalid("--c-prefix", e.to_string()))?;
+    }
+    let (ctrl, d) = match (&a.gain, &a.controller) {
+        (Some(g), _) => {
+            let g = StaticGain::load(g)?;
+            (
+                DynamicController::from_static(&g.gain)?,
+                discrete_controller(&g, a.sample_rate_hz)?,
+            )
+        }
+        (None, Some(c)) => {
+            let ctrl = DynamicController::load(c)?;
+            let d = hydrorotor::io::state_space_file::StateSpaceFile::discrete(
+                &ctrl.discretise(a.sample_rate_hz)?,
+                &format!(
+                    "hydrorotor dynamic controller, zero-order hold at {} Hz",
+                    a.sample_rate_hz
+                ),
+            );
+            (ctrl, d)
+        }
+        (None, None) => return Err(Error::invalid("--gain", "give --gain or --controller").into()),
+    };
+    let text = match format {
         OutFormat::Toml => hydrorotor::io::to_toml_string(&d)?,
         _ => d.to_json_string()?,
     };
+    // The renames are deferred to the end of the run: all three files or none.
     hydrorotor::io::write_atomic(&a.out, text.as_bytes())?;
+    if let Some(prefix) = &a.c_prefix {
+        let code = hydrorotor::lti::c_code::discrete_to_c(
+            &ctrl.discretise(a.sample_rate_hz)?,
+            prefix,
+            &format!("controller sampled at {} Hz (u = C x + D y)", a.sample_rate_hz),
+        )
+        .map_err(|e| Error::invalid("--c-prefix", e.to_string()))?;
+        let dir = a.out.parent().unwrap_or(std::path::Path::new(""));
+        let h = dir.join(format!("{prefix}.h"));
+        let c = dir.join(format!("{prefix}.c"));
+        hydrorotor::io::write_atomic(&h, code.header.as_bytes())?;
+        hydrorotor::io::write_atomic(&c, code.source.as_bytes())?;
+        eprintln!("wrote {}, {}, {}", a.out.display(), h.display(), c.display());
+    }
     Ok(())
 }
 

@@ -17,10 +17,12 @@
 //! - [`discrete`]: matrix exponential, zero-order-hold discretisation (Van Loan 1978) and
 //!   discrete-time simulation.
 //! - [`margins`]: gain, phase and disk margins and the sensitivity peak of a loop from L(iω).
+//! - [`c_code`]: a discrete-time system or a gain schedule as C99 code for a real-time target.
 //!
 //! No files here: the state-space file format is [`crate::io::state_space_file`].
 
 pub mod balance;
+pub mod c_code;
 pub mod dense;
 pub mod discrete;
 pub mod freq_response;

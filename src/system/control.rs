@@ -519,3 +519,55 @@ pub fn discrete_controller(
         state_scale: None,
     })
 }
+
+/// The LQR design of [`design_lqr`] in its balanced coordinates (for observer-based designs):
+/// `ż̃ = a z̃ + b ũ`, `ỹ = c z̃` (all six measured outputs), `ũ = −k z̃`, with `y = sy ⊙ ỹ`,
+/// `u = su ⊙ ũ`, z = t ⊙ z̃, and the design's initial-state covariance `x0` (scaled).
+#[derive(Debug, Clone)]
+pub struct LqrScaled {
+    /// Balanced A.
+    pub a: Mat<f64>,
+    /// Scaled B.
+    pub b: Mat<f64>,
+    /// Scaled C of the six measured outputs.
+    pub c: Mat<f64>,
+    /// LQR gain on the scaled state.
+    pub k: Mat<f64>,
+    /// Initial-state covariance (scaled, normalised).
+    pub x0: Mat<f64>,
+    /// Input scale.
+    pub su: Vec<f64>,
+    /// Output scale.
+    pub sy: Vec<f64>,
+    /// State scale.
+    pub t: Vec<f64>,
+}
+
+/// [`design_lqr`] returning the scaled problem and gain ([`LqrScaled`]).
+pub fn design_lqr_scaled(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    speed_hz: f64,
+    weights: &DesignWeights,
+) -> Result<LqrScaled> {
+    weights.validate()?;
+    let cs = CoupledSystem::new(
+        rotor,
+        actuator,
+        crate::units::RadPerS(2.0 * std::f64::consts::PI * speed_hz),
+        &[],
+    )?;
+    let s = scaled_problem(&cs, rotor, actuator, weights)?;
+    let r = Mat::from_fn(2, 2, |i, j| if i == j { s.r_diag[i] } else { 0.0 });
+    let sol = care(&s.a, &s.b, &s.q, &r)?;
+    Ok(LqrScaled {
+        a: s.a,
+        b: s.b,
+        c: s.c,
+        k: sol.k,
+        x0: s.x0,
+        su: s.su,
+        sy: s.sy,
+        t: s.t,
+    })
+}

@@ -11,10 +11,13 @@
 
 pub mod control;
 pub mod coupled;
+pub mod dynamic;
 pub mod example;
 pub mod margins;
+pub mod range;
 pub mod response;
 pub mod runup;
+pub mod schedule;
 pub mod support;
 pub mod uncertainty;
 pub mod verdict;

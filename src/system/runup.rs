@@ -202,7 +202,9 @@ struct RunUpOde {
     a_open: Vec<Mat<f64>>,
     b: Mat<f64>,
     cy: Mat<f64>,
-    gain: Option<Mat<f64>>,
+    /// Gain schedule `(points Hz, gains)`, interpolated at the current speed; one point for a
+    /// constant gain.
+    gain: Option<(Vec<f64>, Vec<Mat<f64>>)>,
     b_force: Mat<f64>,
     unbalance: Vec<Complex64>,
     spec: RunUpSpec,
@@ -233,9 +235,16 @@ impl RunUpOde {
         }
     }
 
-    fn voltage(&self, x: &[f64]) -> [f64; 2] {
+    /// The gain at speed Ω (rad/s).
+    fn gain_at(&self, omega: f64) -> Option<Mat<f64>> {
+        self.gain
+            .as_ref()
+            .map(|(p, g)| crate::lti::c_code::interpolate_schedule(p, g, omega / TAU))
+    }
+
+    fn voltage(&self, omega: f64, x: &[f64]) -> [f64; 2] {
         let mut u = [0.0; 2];
-        if let Some(k) = &self.gain {
+        if let Some(k) = &self.gain_at(omega) {
             for (r, ur) in u.iter_mut().enumerate() {
                 let mut acc = 0.0;
                 for m in 0..Measured::COUNT {
@@ -260,7 +269,7 @@ impl OdeSystem for RunUpOde {
     fn rhs(&self, t: f64, x: &[f64], dxdt: &mut [f64]) {
         let omega = self.spec.speed_rad_s(t);
         self.a_at(omega, x, dxdt);
-        let u = self.voltage(x);
+        let u = self.voltage(omega, x);
         let th = self.spec.angle_rad(t);
         let factor =
             Complex64::new(omega * omega, -self.spec.accel_rad_s2()) * Complex64::from_polar(1.0, th);
@@ -275,8 +284,9 @@ impl OdeSystem for RunUpOde {
 
     fn jac_vec(&self, t: f64, x: &[f64], v: &[f64], out: &mut [f64]) -> bool {
         let _ = x;
-        self.a_at(self.spec.speed_rad_s(t), v, out);
-        if let Some(k) = &self.gain {
+        let omega = self.spec.speed_rad_s(t);
+        self.a_at(omega, v, out);
+        if let Some(k) = &self.gain_at(omega) {
             // −B K C v (the unsaturated loop; exact inside the voltage limit).
             let y: Vec<f64> = (0..Measured::COUNT)
                 .map(|m| (0..v.len()).map(|c| self.cy[(m, c)] * v[c]).sum())
@@ -346,6 +356,23 @@ pub fn run_up(
     spec: &RunUpSpec,
     progress: &dyn Progress,
 ) -> Result<RunUp> {
+    let sched = gain.map(|k| super::schedule::GainSchedule {
+        speeds_hz: vec![0.0],
+        gains: vec![k.clone()],
+    });
+    run_up_scheduled(rotor, actuator, sched.as_ref(), extra, spec, progress)
+}
+
+/// [`run_up`] with a gain schedule over speed ([`super::schedule`]): the valve voltage is
+/// `sat(−K(Ω(t)) y)` with K interpolated at the current speed.
+pub fn run_up_scheduled(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    schedule: Option<&super::schedule::GainSchedule>,
+    extra: &[OutputRow],
+    spec: &RunUpSpec,
+    progress: &dyn Progress,
+) -> Result<RunUp> {
     spec.validate()?;
     // The kept samples: time, speed, outputs, voltages (~8 bytes each, outputs ~10).
     crate::limits::check_memory(
@@ -361,7 +388,7 @@ pub fn run_up(
         voltage: Vec::new(),
         steps: 0,
     };
-    let summary = run_up_streaming(rotor, actuator, gain, extra, spec, progress, &mut |s| {
+    let summary = run_up_streaming_scheduled(rotor, actuator, schedule, extra, spec, progress, &mut |s| {
         run.t_s.push(s.t_s);
         run.speed_hz.push(s.speed_hz);
         run.outputs.push(s.outputs.to_vec());
@@ -384,9 +411,28 @@ pub fn run_up_streaming(
     progress: &dyn Progress,
     sink: &mut dyn FnMut(&RunUpSample) -> Result<()>,
 ) -> Result<RunUpSummary> {
+    let sched = gain.map(|k| super::schedule::GainSchedule {
+        speeds_hz: vec![0.0],
+        gains: vec![k.clone()],
+    });
+    run_up_streaming_scheduled(rotor, actuator, sched.as_ref(), extra, spec, progress, sink)
+}
+
+/// [`run_up_streaming`] with a gain schedule over speed (see [`run_up_scheduled`]).
+pub fn run_up_streaming_scheduled(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    schedule: Option<&super::schedule::GainSchedule>,
+    extra: &[OutputRow],
+    spec: &RunUpSpec,
+    progress: &dyn Progress,
+    sink: &mut dyn FnMut(&RunUpSample) -> Result<()>,
+) -> Result<RunUpSummary> {
     spec.validate()?;
-    if let Some(k) = gain {
-        super::coupled::check_gain_shape(k)?;
+    if let Some(s) = schedule {
+        for k in &s.gains {
+            super::coupled::check_gain_shape(k)?;
+        }
     }
     let (lo, hi) = (spec.start_hz.min(spec.end_hz), spec.start_hz.max(spec.end_hz));
     let n_grid = spec.grid_len();
@@ -420,7 +466,7 @@ pub fn run_up_streaming(
         a_open,
         b: first.plant.b.clone(),
         cy: first.plant.c.subrows(0, Measured::COUNT).to_owned(),
-        gain: gain.cloned(),
+        gain: schedule.map(|s| (s.speeds_hz.clone(), s.gains.clone())),
         b_force: first.b_force.clone(),
         unbalance: rotor.unbalance().to_vec(),
         spec: spec.clone(),
@@ -434,7 +480,8 @@ pub fn run_up_streaming(
     };
     // Absolute tolerances from the steady response at the highest speed (each state's scale).
     let cs_hi = last.as_ref().unwrap_or(first);
-    let atol: Vec<f64> = state_scales(cs_hi, gain, rotor.unbalance())?
+    let k_hi = schedule.map(|s| s.gain_at(hi));
+    let atol: Vec<f64> = state_scales(cs_hi, k_hi.as_ref(), rotor.unbalance())?
         .iter()
         .map(|s| s * spec.rtol)
         .collect();
@@ -459,7 +506,7 @@ pub fn run_up_streaming(
             speed_hz: spec.speed_rad_s(t) / TAU,
             outputs: &y,
             output_names: &output_names,
-            voltage: ode.voltage(&z[..n]),
+            voltage: ode.voltage(spec.speed_rad_s(t), &z[..n]),
         })
     };
     let stats = match &spec.nonlinear {

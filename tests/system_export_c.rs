@@ -1,0 +1,262 @@
+//! The rig export as C99: the generated header and source compile with `cc -std=c99
+//! -pedantic -Wall -Werror`, and the compiled step function reproduces the Rust discrete
+//! simulation ([`DiscreteStateSpace::simulate`]) to 1e-12 of the output scale — for a static
+//! gain, an observer-based (LQG) controller with 26 states, and a gain schedule.
+//!
+//! Tolerance: both sides sum the same products in the same order, and the coefficients are
+//! printed in shortest round-trip form (read back bit for bit), so differences come only from
+//! the C compiler's evaluation (e.g. fused multiply-add), ~1e-16 per operation; 1e-12 of the
+//! largest output leaves room for ~40 states × 2000 steps of such rounding without hiding a
+//! wrong coefficient (which shows at O(1)).
+
+use faer::Mat;
+use hydrorotor::actuator::ActuatorParams;
+use hydrorotor::lti::c_code::{discrete_to_c, interpolate_schedule, schedule_to_c, CCode};
+use hydrorotor::system::control::{design_output_feedback, DesignWeights};
+use hydrorotor::system::dynamic::{design_lqg, DynamicController, DEFAULT_NOISE_RATIO};
+use hydrorotor::system::example::default_rotor_two_mode;
+use std::path::Path;
+use std::process::Command;
+
+/// A deterministic, broadband test signal for input j at step k.
+fn signal(j: usize, k: usize, scale: f64) -> f64 {
+    let t = k as f64;
+    scale
+        * ((0.013 * (j + 1) as f64 * t).sin()
+            + 0.5 * (0.31 * t + j as f64).cos()
+            + 0.2 * ((k * 7919 + j * 104729) % 1000) as f64 / 1000.0)
+}
+
+/// Compile `code` with a driver and return its printed outputs, one Vec per step.
+fn run_c(dir: &Path, prefix: &str, code: &CCode, driver: &str) -> Vec<Vec<f64>> {
+    std::fs::write(dir.join(format!("{prefix}.h")), &code.header).unwrap();
+    std::fs::write(dir.join(format!("{prefix}.c")), &code.source).unwrap();
+    std::fs::write(dir.join("main.c"), driver).unwrap();
+    let exe = dir.join("drv");
+    let out = Command::new("cc")
+        .current_dir(dir)
+        .args([
+            "-std=c99",
+            "-pedantic",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-O2",
+            "-o",
+        ])
+        .arg(&exe)
+        .args(["main.c", &format!("{prefix}.c"), "-lm"])
+        .output()
+        .expect("cc runs");
+    assert!(
+        out.status.success(),
+        "cc failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stderr),
+        code.source
+    );
+    let run = Command::new(&exe).output().unwrap();
+    assert!(run.status.success());
+    String::from_utf8(run.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+fn c_array(v: &[Vec<f64>]) -> String {
+    let rows: Vec<String> = v
+        .iter()
+        .map(|r| {
+            format!(
+                "{{{}}}",
+                r.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(", ")
+            )
+        })
+        .collect();
+    rows.join(",\n")
+}
+
+fn check_discrete(ctrl: &DynamicController, prefix: &str, steps: usize) {
+    let fs = 10_000.0;
+    let d = ctrl.discretise(fs).unwrap();
+    let scales = [1e-5, 1e-5, 1e-3, 1e-3, 1e4, 1e4];
+    let inputs: Vec<Vec<f64>> = (0..6)
+        .map(|j| (0..steps).map(|k| signal(j, k, scales[j])).collect())
+        .collect();
+    let refs: Vec<&[f64]> = inputs.iter().map(|v| v.as_slice()).collect();
+    let rust = d.simulate(&refs, None).unwrap();
+    let code = discrete_to_c(&d, prefix, "test controller").unwrap();
+    let by_step: Vec<Vec<f64>> = (0..steps)
+        .map(|k| (0..6).map(|j| inputs[j][k]).collect())
+        .collect();
+    let driver = format!(
+        "#include <stdio.h>\n#include \"{prefix}.h\"\nstatic const double IN[{steps}][6] = {{\n{}\n}};\n\
+         int main(void) {{\n    {prefix}_state s; double u[2]; int k;\n    {prefix}_init(&s);\n\
+         \x20   for (k = 0; k < {steps}; ++k) {{ {prefix}_step(&s, IN[k], u); printf(\"%.17g %.17g\\n\", u[0], u[1]); }}\n    return 0;\n}}\n",
+        c_array(&by_step)
+    );
+    let dir = tempfile_dir(prefix);
+    let c = run_c(&dir, prefix, &code, &driver);
+    assert_eq!(c.len(), steps);
+    let scale = rust.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
+    assert!(scale > 0.0);
+    let err = (0..steps)
+        .flat_map(|k| (0..2).map(move |i| (k, i)))
+        .map(|(k, i)| (c[k][i] - rust[i][k]).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "{prefix}: {} states, max |C − Rust| = {err:e} (output scale {scale:e})",
+        d.n_states()
+    );
+    assert!(err <= 1e-12 * scale, "{prefix}: {err:e} vs scale {scale:e}");
+}
+
+fn tempfile_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("hydrorotor-c-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn static_gain_in_c_matches_rust() {
+    let act = ActuatorParams::paper_fig6();
+    let ex = default_rotor_two_mode().unwrap();
+    let g = design_output_feedback(&ex.rotor, &act, 100.0, &DesignWeights::default(), None).unwrap();
+    check_discrete(
+        &DynamicController::from_static(&g.gain).unwrap(),
+        "ctl_static",
+        200,
+    );
+}
+
+#[test]
+fn lqg_controller_in_c_matches_rust() {
+    let act = ActuatorParams::paper_fig6();
+    let ex = default_rotor_two_mode().unwrap();
+    let k = design_lqg(
+        &ex.rotor,
+        &act,
+        100.0,
+        &DesignWeights::default(),
+        DEFAULT_NOISE_RATIO,
+    )
+    .unwrap();
+    check_discrete(&k, "ctl_lqg", 2000);
+}
+
+#[test]
+fn gain_schedule_in_c_matches_rust() {
+    let points = [10.0, 60.0, 150.0, 250.0];
+    let gains: Vec<Mat<f64>> = (0..4)
+        .map(|s| {
+            Mat::from_fn(2, 6, |i, j| {
+                ((s * 12 + i * 6 + j) as f64 * 0.37).sin() * 10f64.powi(j as i32 - 3)
+            })
+        })
+        .collect();
+    let names: Vec<String> = (0..6).map(|j| format!("y{j}")).collect();
+    let out: Vec<String> = vec!["u0".into(), "u1".into()];
+    let code = schedule_to_c(&points, &gains, "speed_hz", &names, &out, "ctl_sched", "test").unwrap();
+    let sigmas: Vec<f64> = (0..120).map(|k| -5.0 + 2.5 * k as f64).collect();
+    let y: Vec<f64> = (0..6).map(|j| 1.0 + j as f64).collect();
+    let driver = format!(
+        "#include <stdio.h>\n#include \"ctl_sched.h\"\nint main(void) {{\n    ctl_sched_state s; double u[2]; int k;\n\
+         \x20   const double y[6] = {{{}}};\n    ctl_sched_init(&s);\n\
+         \x20   for (k = 0; k < 120; ++k) {{ ctl_sched_step(&s, -5.0 + 2.5 * k, y, u); printf(\"%.17g %.17g\\n\", u[0], u[1]); }}\n    return 0;\n}}\n",
+        y.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(", ")
+    );
+    let c = run_c(&tempfile_dir("sched"), "ctl_sched", &code, &driver);
+    for (k, &s) in sigmas.iter().enumerate() {
+        let d = interpolate_schedule(&points, &gains, s);
+        for i in 0..2 {
+            let r: f64 = (0..6).map(|j| d[(i, j)] * y[j]).sum();
+            assert!(
+                (r - c[k][i]).abs() <= 1e-12 * r.abs().max(1e-3),
+                "σ = {s}: C {} vs Rust {r}",
+                c[k][i]
+            );
+        }
+    }
+}
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_hydrorotor"))
+}
+
+#[test]
+fn cli_lqg_design_and_c_export_write_all_files_or_none() {
+    let dir = tempfile_dir("cli_lqg");
+    let lqg = dir.join("lqg.json");
+    let o = bin()
+        .args([
+            "system",
+            "design-lqg",
+            "--speed-hz",
+            "100",
+            "--check-speeds-hz",
+            "50,100,200",
+        ])
+        .args(["--out", lqg.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("closed-loop max Re λ"), "no verdict: {err}");
+    let out = dir.join("lqg-10k.toml");
+    let o = bin()
+        .args(["system", "export", "--controller", lqg.to_str().unwrap()])
+        .args([
+            "--sample-rate-hz",
+            "10000",
+            "--c-prefix",
+            "lqg_rig",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.exists() && dir.join("lqg_rig.h").exists() && dir.join("lqg_rig.c").exists());
+    // A prefix that is no C identifier is refused before anything is written.
+    let bad = dir.join("bad.json");
+    let o = bin()
+        .args(["system", "export", "--controller", lqg.to_str().unwrap()])
+        .args([
+            "--sample-rate-hz",
+            "10000",
+            "--c-prefix",
+            "9lqg",
+            "--out",
+            bad.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("9lqg"));
+    assert!(!bad.exists() && !dir.join("9lqg.h").exists());
+    // A controller file with a non-finite entry is refused naming the entry.
+    let text = std::fs::read_to_string(&lqg).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut v2 = v.clone();
+    v2["d"][0][0] = serde_json::json!(1e300);
+    let broken = dir.join("broken.json");
+    std::fs::write(&broken, serde_json::to_string(&v2).unwrap()).unwrap();
+    let o = bin()
+        .args(["system", "export", "--controller", broken.to_str().unwrap()])
+        .args(["--sample-rate-hz", "10000", "--out", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!bad.exists());
+}
+
+#[test]
+fn cli_range_design_refuses_a_b_n() {
+    let o = bin()
+        .args(["system", "design", "--speeds-hz", "2:250:50"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("--speeds-hz 2:250 --speed-points 50"), "{e}");
+}
