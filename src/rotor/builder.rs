@@ -26,7 +26,7 @@
 //! ```
 
 use super::fe::assembly::{
-    BearingSpec, Coefficient, DiskSpec, FeRotorSpec, MaterialSpec, PointMassSpec, ShaftSpec, UnbalanceSpec,
+    BearingSpec, DiskSpec, FeRotorSpec, MaterialSpec, PointMassSpec, ShaftSpec, UnbalanceSpec,
 };
 use super::file::RotorFile;
 use super::RotorModel;
@@ -163,24 +163,7 @@ impl RotorBuilder {
     /// An orthotropic bearing at `node`: stiffness `[k_xx, k_yy]` N/m, damping `[c_xx, c_yy]`
     /// N·s/m, no cross terms. Cross-coupled or speed-dependent bearings: [`Self::bearing_spec`].
     pub fn bearing_xy(self, node: usize, k_n_per_m: [f64; 2], c_ns_per_m: [f64; 2]) -> Self {
-        self.bearing_spec(BearingSpec {
-            name: None,
-            node,
-            interpolation: None,
-            mxx_kg: None,
-            mxy_kg: None,
-            myx_kg: None,
-            myy_kg: None,
-            speeds_hz: None,
-            k_xx_n_m: Coefficient::Value(k_n_per_m[0]),
-            k_xy_n_m: None,
-            k_yx_n_m: None,
-            k_yy_n_m: Coefficient::Value(k_n_per_m[1]),
-            c_xx_ns_m: Some(Coefficient::Value(c_ns_per_m[0])),
-            c_xy_ns_m: None,
-            c_yx_ns_m: None,
-            c_yy_ns_m: Some(Coefficient::Value(c_ns_per_m[1])),
-        })
+        self.bearing_spec(BearingSpec::orthotropic(node, k_n_per_m, c_ns_per_m))
     }
 
     /// Any bearing, as in the file's `[[bearing]]` table (cross terms, tables over speed).

@@ -223,6 +223,31 @@ pub struct BearingSpec {
     pub c_yy_ns_m: Option<Coefficient>,
 }
 
+impl BearingSpec {
+    /// An orthotropic bearing at `node`: stiffness `[k_xx, k_yy]` N/m, damping `[c_xx, c_yy]`
+    /// N·s/m, constant over speed, no cross terms, no added mass.
+    pub fn orthotropic(node: usize, k_n_per_m: [f64; 2], c_ns_per_m: [f64; 2]) -> Self {
+        BearingSpec {
+            name: None,
+            node,
+            interpolation: None,
+            mxx_kg: None,
+            mxy_kg: None,
+            myx_kg: None,
+            myy_kg: None,
+            speeds_hz: None,
+            k_xx_n_m: Coefficient::Value(k_n_per_m[0]),
+            k_xy_n_m: None,
+            k_yx_n_m: None,
+            k_yy_n_m: Coefficient::Value(k_n_per_m[1]),
+            c_xx_ns_m: Some(Coefficient::Value(c_ns_per_m[0])),
+            c_xy_ns_m: None,
+            c_yx_ns_m: None,
+            c_yy_ns_m: Some(Coefficient::Value(c_ns_per_m[1])),
+        }
+    }
+}
+
 /// A rotating unbalance at a node.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

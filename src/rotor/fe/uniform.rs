@@ -3,9 +3,7 @@
 //! length, and two damped bearings at the ends (1 MN/m in x, 1.2 MN/m in y, 200 N·s/m) —
 //! the model the size benchmarks and the sparse-versus-dense tests run at every N.
 
-use super::assembly::{
-    BearingSpec, Coefficient, DiskSpec, FeRotorSpec, MaterialSpec, ShaftSpec, UnbalanceSpec,
-};
+use super::assembly::{BearingSpec, DiskSpec, FeRotorSpec, MaterialSpec, ShaftSpec, UnbalanceSpec};
 
 /// The uniform rotor of `n_elements` elements (≥ 3); the actuator sits on the bearing at the
 /// last node.
@@ -21,24 +19,7 @@ pub fn uniform_rotor(n_elements: usize) -> FeRotorSpec {
         inner_diameter_m: Some(0.05),
         material: Some("steel".into()),
     };
-    let bearing = |node: usize| BearingSpec {
-        name: None,
-        node,
-        interpolation: None,
-        mxx_kg: None,
-        mxy_kg: None,
-        myx_kg: None,
-        myy_kg: None,
-        speeds_hz: None,
-        k_xx_n_m: Coefficient::Value(1e6),
-        k_xy_n_m: None,
-        k_yx_n_m: None,
-        k_yy_n_m: Coefficient::Value(1.2e6),
-        c_xx_ns_m: Some(Coefficient::Value(200.0)),
-        c_xy_ns_m: None,
-        c_yx_ns_m: None,
-        c_yy_ns_m: Some(Coefficient::Value(200.0)),
-    };
+    let bearing = |node: usize| BearingSpec::orthotropic(node, [1e6, 1.2e6], [200.0, 200.0]);
     FeRotorSpec {
         actuator_node: n,
         material: vec![MaterialSpec {
