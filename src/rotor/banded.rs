@@ -317,17 +317,23 @@ mod tests {
         (cp, ri)
     }
 
-    fn band_solve(a: &Mat<C>, b: &[C]) -> Vec<C> {
-        let n = a.nrows();
+    /// The band plan of `a` and an unfactored band LU holding `a`'s entries.
+    fn loaded(a: &Mat<C>) -> (BandPlan, BandLu) {
         let (cp, ri) = csc(a);
         let plan = BandPlan::new(&cp, &ri).expect("banded");
         let mut lu = BandLu::new(&plan);
-        for j in 0..n {
+        for j in 0..a.ncols() {
             for &i in &ri[cp[j]..cp[j + 1]] {
                 let s = plan.slot(i, j);
                 lu.storage_mut()[s] = a[(i, j)];
             }
         }
+        (plan, lu)
+    }
+
+    fn band_solve(a: &Mat<C>, b: &[C]) -> Vec<C> {
+        let n = a.nrows();
+        let (plan, mut lu) = loaded(a);
         lu.factor().unwrap();
         let mut x = vec![C::new(0.0, 0.0); n];
         match &plan.new_of {
@@ -405,15 +411,7 @@ mod tests {
         for j in 0..n {
             a[(3, j)] = C::new(0.0, 0.0);
         }
-        let (cp, ri) = csc(&a);
-        let plan = BandPlan::new(&cp, &ri).expect("banded");
-        let mut lu = BandLu::new(&plan);
-        for j in 0..n {
-            for &i in &ri[cp[j]..cp[j + 1]] {
-                let s = plan.slot(i, j);
-                lu.storage_mut()[s] = a[(i, j)];
-            }
-        }
+        let (_, mut lu) = loaded(&a);
         assert!(lu.factor().is_err());
     }
 }
