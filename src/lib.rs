@@ -116,6 +116,8 @@ pub mod ode;
 pub mod paper;
 pub mod plot;
 pub mod progress;
+#[cfg(feature = "plot")]
+pub mod report;
 pub mod rng;
 pub mod rotor;
 pub mod signal;

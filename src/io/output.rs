@@ -99,6 +99,21 @@ pub fn pending_targets() -> Vec<PathBuf> {
     pending().iter().map(|p| p.target.clone()).collect()
 }
 
+/// The text this run wrote to `target`: the pending temporary file while its rename waits for
+/// [`commit`], else the file itself (a report that embeds a figure written earlier in the run).
+pub fn read_written(target: &Path) -> Result<String> {
+    let tmp = pending()
+        .iter()
+        .rev()
+        .find(|p| p.target == target)
+        .map(|p| p.tmp.clone());
+    let path = tmp.unwrap_or_else(|| target.to_path_buf());
+    std::fs::read_to_string(&path).map_err(|source| Error::Io {
+        path: target.to_path_buf(),
+        source,
+    })
+}
+
 fn register(tmp: &Path) -> Option<usize> {
     use std::os::unix::ffi::OsStrExt;
     let c = CString::new(tmp.as_os_str().as_bytes()).ok()?;

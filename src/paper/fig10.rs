@@ -485,5 +485,6 @@ pub fn fig10(p: &ActuatorParams, out_dir: &Path) -> Result<Section> {
     Ok(Section {
         markdown: md,
         files: vec![csv, svg],
+        comparisons: Vec::new(),
     })
 }

@@ -177,5 +177,6 @@ pub fn fig7(p: &ActuatorParams, out_dir: &Path) -> Result<Section> {
     Ok(Section {
         markdown: md,
         files: vec![svg_path, csv_path, csv_simp],
+        comparisons: rows,
     })
 }

@@ -135,5 +135,6 @@ pub fn fig8(p: &ActuatorParams, out_dir: &Path) -> Result<Section> {
     Ok(Section {
         markdown: md,
         files: vec![svg, csv, json],
+        comparisons: rows,
     })
 }

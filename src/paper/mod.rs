@@ -11,6 +11,7 @@
 pub mod fig10;
 pub mod fig7;
 pub mod fig8;
+pub mod html;
 
 use crate::actuator::ActuatorParams;
 use crate::error::Result;
@@ -23,6 +24,8 @@ pub struct Section {
     pub markdown: String,
     /// Files written for this section.
     pub files: Vec<PathBuf>,
+    /// The compared numbers of the section's table (empty when the paper prints none).
+    pub comparisons: Vec<Comparison>,
 }
 
 /// One compared number: the paper's value and ours.
@@ -66,7 +69,8 @@ pub fn comparison_table(rows: &[Comparison]) -> String {
     s
 }
 
-/// Run every figure into `out_dir` and write `summary.md`; returns the files written.
+/// Run every figure into `out_dir` and write `summary.md` and `report.html` (the same
+/// sections as one self-contained page, [`html::paper_page`]); returns the files written.
 pub fn reproduce(out_dir: &Path) -> Result<Vec<PathBuf>> {
     let p = ActuatorParams::paper_fig6();
     let sections = vec![
@@ -81,13 +85,17 @@ pub fn reproduce(out_dir: &Path) -> Result<Vec<PathBuf>> {
          printed value stands beside it with the relative difference.\n\n",
     );
     let mut files = Vec::new();
-    for s in sections {
+    for s in &sections {
         md.push_str(&s.markdown);
         md.push('\n');
-        files.extend(s.files);
+        files.extend(s.files.iter().cloned());
     }
     let summary = out_dir.join("summary.md");
     crate::io::write_atomic(&summary, md.as_bytes())?;
     files.push(summary);
+    let page = html::paper_page(&sections)?;
+    let report = out_dir.join("report.html");
+    crate::io::write_atomic(&report, page.as_bytes())?;
+    files.push(report);
     Ok(files)
 }

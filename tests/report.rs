@@ -1,0 +1,203 @@
+//! The HTML reports: `paper --out DIR` writes `DIR/report.html`, `report --rotor R` the design
+//! review. Each page must be self-contained (no address, no external file), well formed, hold
+//! every section and figure, and print the library's own numbers.
+
+mod common;
+use common::run;
+use std::path::PathBuf;
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hydrorotor-report-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// HTML elements that have no end tag.
+const VOID: [&str; 14] = [
+    "area", "base", "br", "col", "embed", "hr", "img", "input", "link", "meta", "source", "track", "wbr",
+    "param",
+];
+
+/// Check that `html` is well formed in the XML sense the reports promise: every non-void
+/// element closed in order, attribute values quoted, `&` only in character references, no `<`
+/// in text. Returns the number of elements per name.
+fn check_well_formed(html: &str) -> std::collections::HashMap<String, usize> {
+    let b = html.as_bytes();
+    let mut stack: Vec<String> = Vec::new();
+    let mut count = std::collections::HashMap::new();
+    let mut i = 0;
+    let line = |i: usize| html[..i].matches('\n').count() + 1;
+    while i < b.len() {
+        match b[i] {
+            b'<' => {
+                if html[i..].starts_with("<!--") {
+                    i += html[i..].find("-->").expect("unclosed comment") + 3;
+                    continue;
+                }
+                if html[i..].starts_with("<!DOCTYPE") {
+                    i += html[i..].find('>').unwrap() + 1;
+                    continue;
+                }
+                // Scan to the closing `>` outside quotes.
+                let mut j = i + 1;
+                let mut quote: Option<u8> = None;
+                while j < b.len() {
+                    match (quote, b[j]) {
+                        (None, b'"') | (None, b'\'') => quote = Some(b[j]),
+                        (Some(q), c) if c == q => quote = None,
+                        (None, b'<') => panic!("`<` inside a tag at line {}", line(i)),
+                        (None, b'>') => break,
+                        _ => {}
+                    }
+                    j += 1;
+                }
+                assert!(j < b.len(), "unclosed tag at line {}", line(i));
+                let tag = &html[i + 1..j];
+                let closing = tag.starts_with('/');
+                let self_closing = tag.ends_with('/');
+                let name: String = tag
+                    .trim_start_matches('/')
+                    .chars()
+                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '-')
+                    .collect::<String>()
+                    .to_ascii_lowercase();
+                assert!(!name.is_empty(), "bad tag `<{tag}>` at line {}", line(i));
+                if closing {
+                    let open = stack
+                        .pop()
+                        .unwrap_or_else(|| panic!("`</{name}>` without opening at line {}", line(i)));
+                    assert_eq!(open, name, "`</{name}>` closes `<{open}>` at line {}", line(i));
+                } else {
+                    *count.entry(name.clone()).or_insert(0) += 1;
+                    // Attributes: name="value" pairs (or bare names).
+                    let attrs = tag[name.len()..].trim_end_matches('/');
+                    let mut k = 0;
+                    let ab = attrs.as_bytes();
+                    while k < ab.len() {
+                        if ab[k].is_ascii_whitespace() {
+                            k += 1;
+                            continue;
+                        }
+                        let start = k;
+                        while k < ab.len() && ab[k] != b'=' && !ab[k].is_ascii_whitespace() {
+                            k += 1;
+                        }
+                        assert!(k > start, "bad attribute in `<{tag}>`");
+                        if k < ab.len() && ab[k] == b'=' {
+                            k += 1;
+                            let q = ab[k];
+                            assert!(
+                                q == b'"' || q == b'\'',
+                                "unquoted attribute in `<{tag}>` at line {}",
+                                line(i)
+                            );
+                            k += 1;
+                            while ab[k] != q {
+                                k += 1;
+                            }
+                            k += 1;
+                        }
+                    }
+                    if !self_closing && !VOID.contains(&name.as_str()) {
+                        stack.push(name.clone());
+                    }
+                    // Raw text elements.
+                    if name == "style" || name == "script" {
+                        let end = format!("</{name}>");
+                        let e = html[j..].find(&end).expect("unclosed style");
+                        i = j + e;
+                        continue;
+                    }
+                }
+                i = j + 1;
+            }
+            b'&' => {
+                let rest = &html[i + 1..];
+                let end = rest.find(';').expect("`&` without `;`");
+                let ent = &rest[..end];
+                let ok = (ent.starts_with('#') && ent[1..].chars().all(|c| c.is_ascii_digit()) && end > 1)
+                    || (!ent.is_empty() && ent.chars().all(|c| c.is_ascii_alphanumeric()));
+                assert!(ok, "bare `&` at line {}: `&{ent};`", line(i));
+                i += end + 2;
+            }
+            _ => i += 1,
+        }
+    }
+    assert!(stack.is_empty(), "unclosed elements at the end: {stack:?}");
+    count
+}
+
+/// No address, no external file, no script: the page opens the same anywhere.
+fn check_self_contained(html: &str) {
+    for needle in [
+        "http://", "https://", "src=", "<link", "<script", "url(", "@import", "<img", "<iframe",
+    ] {
+        assert!(!html.contains(needle), "page contains `{needle}`");
+    }
+}
+
+#[test]
+fn checker_finds_broken_html() {
+    let ok = "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><style>a>b{}</style></head><body><p a=\"x>y\">1 &amp; 2</p><svg><g/></svg></body></html>";
+    check_well_formed(ok);
+    for bad in [
+        "<p><div></p></div>",
+        "<p>a & b</p>",
+        "<p>",
+        "<p x=1>a</p>",
+        "</p>",
+    ] {
+        assert!(
+            std::panic::catch_unwind(|| check_well_formed(bad)).is_err(),
+            "accepted `{bad}`"
+        );
+    }
+}
+
+#[test]
+fn paper_report_is_one_self_contained_page_with_the_summary_numbers() {
+    let d = tmpdir("paper");
+    let (code, _, err) = run(&["paper", "--out", d.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(d.join("report.html")).unwrap();
+    check_self_contained(&html);
+    let n = check_well_formed(&html);
+    // Fig. 7, Fig. 8, Fig. 10: one inline SVG each.
+    assert_eq!(n.get("svg"), Some(&3), "{n:?}");
+    for id in ["summary", "fig7", "fig8", "fig10"] {
+        assert!(
+            html.contains(&format!("<h2 id=\"{id}\">")),
+            "section {id} missing"
+        );
+    }
+    // The figures are the files written beside the page.
+    for f in ["fig7.svg", "fig8.svg", "fig10.svg"] {
+        let svg = std::fs::read_to_string(d.join(f)).unwrap();
+        let body = svg.split_once('>').unwrap().1;
+        assert!(html.contains(body), "{f} not inline as written");
+    }
+    // Numbers: the library's own (Fig. 7 derived constants), as printed in summary.md.
+    let p = hydrorotor::actuator::ActuatorParams::paper_fig6();
+    let dv = p.derived();
+    for v in [dv.cutoff_hz, dv.f_beta_hz, dv.f_alpha_hz] {
+        let s = format!("{v:.4} Hz");
+        assert!(html.contains(&s), "page lacks {s}");
+    }
+    // Every table row of summary.md is on the page (escaped the same way).
+    let summary = std::fs::read_to_string(d.join("summary.md")).unwrap();
+    let rows = summary
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| quantity"))
+        .count();
+    let html_rows = html.matches("<tr>").count();
+    assert!(
+        html_rows >= rows,
+        "{html_rows} HTML rows for {rows} Markdown rows"
+    );
+    // Readings: the 287 Hz disagreement is called out with both numbers.
+    assert!(html.contains("Does not agree."));
+    let s = format!("paper 287 Hz, computed {:.4} Hz", dv.f_alpha_hz);
+    assert!(html.contains(&s), "ω_α reading missing: {s}");
+    assert!(html.contains("Reading (two-mode model):"));
+}
