@@ -175,7 +175,16 @@ fn bode_cmd(a: BodeArgs) -> anyhow::Result<()> {
             )],
             &[],
         );
-        hydrorotor::plot::write_svg(plot, "Actuator frequency response", &[xm, pm, xp, pp], 2)?;
+        let source = match &a.params {
+            Some(f) => format!("parameters {}", f.display()),
+            None => "Fig. 6 data".into(),
+        };
+        hydrorotor::plot::write_svg(
+            plot,
+            &format!("Actuator frequency response: {name} model, {source}"),
+            &[xm, pm, xp, pp],
+            2,
+        )?;
     }
     Ok(())
 }

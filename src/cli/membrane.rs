@@ -155,20 +155,20 @@ pub fn run(a: MembraneArgs) -> anyhow::Result<()> {
 fn plot_run(path: &std::path::Path, rep: &CheckReport, rows: &[SampleResult]) -> hydrorotor::Result<()> {
     let t: Vec<f64> = rows.iter().map(|r| r.t_s).collect();
     let col = |f: fn(&SampleResult) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
-    let flat = |v: f64| vec![v; t.len()];
+    // Limits are reference lines labelled on the line (a legend sat on them).
     let panels = [
         Panel::new("peak von Mises stress", "t (s)", "σ_vM (Pa)")
             .with(Series::line("σ_vM", t.clone(), col(|r| r.sigma_vm_pa)))
-            .with(Series::line("permitted", t.clone(), flat(rep.permitted_stress_pa)).dashed()),
+            .hline(rep.permitted_stress_pa, "permitted"),
         Panel::new("peak surface strain", "t (s)", "ε")
             .with(Series::line("ε", t.clone(), col(|r| r.strain)))
-            .with(Series::line("permitted", t.clone(), flat(rep.permitted_strain)).dashed()),
+            .hline(rep.permitted_strain, "permitted"),
         Panel::new("safety factor", "t (s)", "min(σ_perm/σ, ε_perm/ε)")
             .with(Series::line("safety factor", t.clone(), col(|r| r.safety_factor)))
-            .with(Series::line("1", t.clone(), flat(1.0)).dashed()),
+            .hline(1.0, "1 (limit)"),
         Panel::new("deflection / thickness", "t (s)", "max |w|/h")
             .with(Series::line("|w|/h", t.clone(), col(|r| r.w_over_h)))
-            .with(Series::line("h/2 limit", t.clone(), flat(0.5)).dashed()),
+            .hline(0.5, "h/2 limit"),
     ];
     hydrorotor::plot::write_svg(path, "Membrane check", &panels, 2)
 }

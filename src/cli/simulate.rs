@@ -343,19 +343,15 @@ fn plot(
 ) -> hydrorotor::Result<String> {
     let col = |n: &str| r.table.column(n).unwrap_or_default();
     let t = col("t_s");
-    let ends = vec![t[0], t[t.len() - 1]];
-    let level = |name: &str, v: f64| Series::line(name, ends.clone(), vec![v, v]).dashed();
-    // ±h as one dashed series: a non-finite point splits it into two segments (one legend entry).
-    let pm = |name: &str, h: f64| {
-        let xs = vec![ends[0], ends[1], f64::NAN, ends[0], ends[1]];
-        Series::line(name, xs, vec![h, h, f64::NAN, -h, -h]).dashed()
-    };
+    // Limits are reference lines: drawn when within the data's scale, else named in a note (a
+    // ±1.05e7 Pa supply limit flattened a ±3e5 Pa ΔP_V).
     let half = 0.5 * nl.supply_pressure_diff_pa;
     let un = nl.nominal_voltage_v;
     let mut panels = vec![
         Panel::new("input", "t (s)", "U_V (V)")
             .with(Series::line("U_V", t.clone(), col("u_v")))
-            .with(pm("±U_N/10", 0.1 * un)),
+            .hline(0.1 * un, "+U_N/10")
+            .hline(-0.1 * un, "−U_N/10"),
         Panel::new("regulating distance", "t (s)", "x_L (m)").with(Series::line(
             "x_L",
             t.clone(),
@@ -363,17 +359,15 @@ fn plot(
         )),
         Panel::new("chamber pressure difference", "t (s)", "ΔP_V (Pa)")
             .with(Series::line("ΔP_V", t.clone(), col("p_pa")))
-            .with(pm("±ΔP_S/2", half)),
+            .hline(half, "+ΔP_S/2")
+            .hline(-half, "−ΔP_S/2"),
     ];
     panels.push(match model {
         SimModel::Nonlinear => Panel::new("chamber pressures", "t (s)", "p (Pa, absolute)")
             .with(Series::line("p_A", t.clone(), col("p_a_pa")))
             .with(Series::line("p_B", t.clone(), col("p_b_pa")))
-            .with(level("cavitation floor", nl.cavitation_pressure_pa))
-            .with(level(
-                "supply P",
-                nl.return_pressure_pa + nl.supply_pressure_diff_pa,
-            )),
+            .hline(nl.cavitation_pressure_pa, "cavitation floor")
+            .hline(nl.return_pressure_pa + nl.supply_pressure_diff_pa, "supply P"),
         _ => Panel::new("control force", "t (s)", "F* (N)").with(Series::line(
             "F*",
             t.clone(),

@@ -202,7 +202,22 @@ pub fn margins(a: MarginsArgs) -> anyhow::Result<()> {
         if let Some(p) = c.phase_margin_deg {
             marks.push((p.freq_hz, format!("PM {:.1}°", p.value)));
         }
-        let panels = hydrorotor::plot::bode::bode_panels("loop transfer", "|l| (–)", &curves, &marks);
+        let [mag, phase] = hydrorotor::plot::bode::bode_panels("loop transfer", "|l| (–)", &curves, &marks);
+        // The crossover references: |l| = 1 (gain crossover, phase margin) and −180° (and every
+        // further turn the unwrapped phase reaches: phase crossovers, gain margin).
+        let mut phase = phase;
+        let lowest = curves
+            .iter()
+            .flat_map(|c| c.phase_deg.iter().copied())
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::min);
+        let mut k = 0;
+        while -180.0 - 360.0 * k as f64 >= lowest - 180.0 && k < 8 {
+            let v = -180.0 - 360.0 * k as f64;
+            phase = phase.hline(v, format!("{v}°"));
+            k += 1;
+        }
+        let panels = [mag.hline(1.0, "|l| = 1"), phase];
         hydrorotor::plot::write_svg(
             p,
             &format!(

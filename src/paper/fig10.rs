@@ -36,6 +36,41 @@ fn two_peaks(speeds: &[f64], v: &[f64], split_hz: f64, exact: Exact) -> Result<[
     Ok([pick(&|s| s < split_hz)?, pick(&|s| s >= split_hz)?])
 }
 
+/// Offsets from a refined peak, in units of its half-power half-width, at which the plot adds
+/// points: a lightly damped resonance a grid step or two wide is drawn as its real shape, not
+/// as a two-point spike.
+const PEAK_OFFSETS: [f64; 13] = [
+    0.0, 0.03, 0.07, 0.15, 0.25, 0.4, 0.6, 0.8, 1.0, 1.4, 2.0, 3.0, 5.0,
+];
+
+/// The plot's speeds: the sweep, and around every resonance of each curve (peak and half-power
+/// speeds refined on its exact response, `standards::peaks::refined_peaks`) points at
+/// [`PEAK_OFFSETS`] half-power half-widths on both sides of the peak (a grid step when a
+/// half-power speed is missing), inside the sweep's range.
+pub(crate) fn refined_plot_speeds(speeds: &[f64], curves: &[(&[f64], Exact)]) -> Result<Vec<f64>> {
+    let (lo, hi) = (speeds[0], speeds[speeds.len() - 1]);
+    let step = (hi - lo) / (speeds.len().max(2) - 1) as f64;
+    let mut out = speeds.to_vec();
+    for (v, exact) in curves {
+        for pk in refined_peaks(speeds, v, *exact)? {
+            let w = match (pk.n1_hz, pk.n2_hz) {
+                (Some(a), Some(b)) => 0.5 * (b - a),
+                _ => step,
+            };
+            for o in PEAK_OFFSETS {
+                for s in [pk.speed_hz - o * w, pk.speed_hz + o * w] {
+                    if s >= lo && s <= hi {
+                        out.push(s);
+                    }
+                }
+            }
+        }
+    }
+    out.sort_by(f64::total_cmp);
+    out.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs().max(1.0));
+    Ok(out)
+}
+
 /// The exact curve of [`curves`] at one speed: `which` 0 = A (runner orbit), 1 = φ (tilt).
 fn exact_curve<'a>(
     ex: &'a ExampleRotor,
@@ -264,8 +299,26 @@ pub fn fig10(p: &ActuatorParams, out_dir: &Path) -> Result<Section> {
     let speeds: Vec<f64> = (1..=500).map(|i| 0.5 * i as f64).collect();
     let c = curves(&ex, p, &g.gain, &speeds)?;
     let cf = curves(&full, p, &g.gain, &speeds)?;
-    let a0 = c.a_open.iter().copied().fold(0.0, f64::max);
-    let phi0 = c.phi_open.iter().copied().fold(0.0, f64::max);
+    let k = Some(&g.gain);
+    let (ea_o, ea_c) = (exact_curve(&ex, p, None, 0), exact_curve(&ex, p, k, 0));
+    let (ep_o, ep_c) = (exact_curve(&ex, p, None, 1), exact_curve(&ex, p, k, 1));
+    let (fa_o, fa_c) = (exact_curve(&full, p, None, 0), exact_curve(&full, p, k, 0));
+    let (fp_o, fp_c) = (exact_curve(&full, p, None, 1), exact_curve(&full, p, k, 1));
+    // The plot and the CSV: the sweep plus points around every refined peak.
+    let plot_speeds = refined_plot_speeds(
+        &speeds,
+        &[
+            (&c.a_open, &ea_o),
+            (&c.a_closed, &ea_c),
+            (&c.phi_open, &ep_o),
+            (&c.phi_closed, &ep_c),
+        ],
+    )?;
+    let cp = curves(&ex, p, &g.gain, &plot_speeds)?;
+    let cfp = curves(&full, p, &g.gain, &plot_speeds)?;
+    // A₀, φ₀: the open-loop peaks, refined (the plot's points include them).
+    let a0 = cp.a_open.iter().copied().fold(0.0, f64::max);
+    let phi0 = cp.phi_open.iter().copied().fold(0.0, f64::max);
     let scale = |v: &[f64], s: f64| v.iter().map(|x| x / s).collect::<Vec<_>>();
 
     let mut t = CsvTable::new(&[
@@ -281,41 +334,47 @@ pub fn fig10(p: &ActuatorParams, out_dir: &Path) -> Result<Section> {
         "a_closed_full_model_m",
         "phi_closed_full_model_rad",
     ]);
-    for k in 0..speeds.len() {
+    for k in 0..plot_speeds.len() {
         t.push(vec![
-            speeds[k],
-            c.a_open[k],
-            c.a_closed[k],
-            c.phi_open[k],
-            c.phi_closed[k],
-            c.a_open[k] / a0,
-            c.a_closed[k] / a0,
-            c.phi_open[k] / phi0,
-            c.phi_closed[k] / phi0,
-            cf.a_closed[k],
-            cf.phi_closed[k],
+            plot_speeds[k],
+            cp.a_open[k],
+            cp.a_closed[k],
+            cp.phi_open[k],
+            cp.phi_closed[k],
+            cp.a_open[k] / a0,
+            cp.a_closed[k] / a0,
+            cp.phi_open[k] / phi0,
+            cp.phi_closed[k] / phi0,
+            cfp.a_closed[k],
+            cfp.phi_closed[k],
         ]);
     }
     let csv = out_dir.join("fig10.csv");
     t.write(&csv)?;
-    let panel_a = Panel::new("a) runner displacement", "rotor frequency (Hz)", "A / A₀")
-        .with(Series::line(
-            "without control",
-            speeds.clone(),
-            scale(&c.a_open, a0),
-        ))
-        .with(Series::line("with control", speeds.clone(), scale(&c.a_closed, a0)).dashed())
-        .vline(design_hz, "controller designed here");
-    let panel_b = Panel::new("b) nutation angle", "rotor frequency (Hz)", "φ / φ₀")
-        .with(Series::line(
-            "without control",
-            speeds.clone(),
-            scale(&c.phi_open, phi0),
-        ))
-        .with(Series::line("with control", speeds.clone(), scale(&c.phi_closed, phi0)).dashed())
-        .vline(design_hz, "controller designed here")
-        // The nutation peak reaches 1 at the right; the upper left is free above the bending peak.
-        .legend_at(crate::plot::LegendCorner::UpperLeft);
+    let panel_a = Panel::new(
+        format!("a) runner displacement, A₀ = {a0:.3e} m (open-loop peak)"),
+        "rotor frequency (Hz)",
+        "A / A₀",
+    )
+    .with(Series::line(
+        "without control",
+        plot_speeds.clone(),
+        scale(&cp.a_open, a0),
+    ))
+    .with(Series::line("with control", plot_speeds.clone(), scale(&cp.a_closed, a0)).dashed())
+    .vline(design_hz, "controller designed here");
+    let panel_b = Panel::new(
+        format!("b) nutation angle, φ₀ = {phi0:.3e} rad (open-loop peak)"),
+        "rotor frequency (Hz)",
+        "φ / φ₀",
+    )
+    .with(Series::line(
+        "without control",
+        plot_speeds.clone(),
+        scale(&cp.phi_open, phi0),
+    ))
+    .with(Series::line("with control", plot_speeds.clone(), scale(&cp.phi_closed, phi0)).dashed())
+    .vline(design_hz, "controller designed here");
     let svg = out_dir.join("fig10.svg");
     crate::plot::write_svg(
         &svg,
@@ -325,11 +384,6 @@ pub fn fig10(p: &ActuatorParams, out_dir: &Path) -> Result<Section> {
     )?;
 
     let split = 120.0;
-    let k = Some(&g.gain);
-    let (ea_o, ea_c) = (exact_curve(&ex, p, None, 0), exact_curve(&ex, p, k, 0));
-    let (ep_o, ep_c) = (exact_curve(&ex, p, None, 1), exact_curve(&ex, p, k, 1));
-    let (fa_o, fa_c) = (exact_curve(&full, p, None, 0), exact_curve(&full, p, k, 0));
-    let (fp_o, fp_c) = (exact_curve(&full, p, None, 1), exact_curve(&full, p, k, 1));
     let [ao1, _] = two_peaks(&speeds, &c.a_open, split, &ea_o)?;
     let [ac1, _] = two_peaks(&speeds, &c.a_closed, split, &ea_c)?;
     let [_, po2] = two_peaks(&speeds, &c.phi_open, split, &ep_o)?;
@@ -383,6 +437,11 @@ pub fn fig10(p: &ActuatorParams, out_dir: &Path) -> Result<Section> {
          actuator only, decentralised per axis, designed at 100 Hz by the LQ descent (Levine–Athans). \
          A₀, φ₀ = open-loop peaks of the runner displacement and nutation angle over 0.5–250 Hz.\n\n",
     );
+    md.push_str(&format!(
+        "A₀ = {a0:.4e} m, φ₀ = {phi0:.4e} rad (refined peaks; the plot and `fig10.csv` add points \
+         around every resonance to the 0.5 Hz sweep, {} speeds in all).\n\n",
+        plot_speeds.len()
+    ));
     md.push_str(&format!(
         "Gain per axis: K_x = {:.4e} V/m, K_v = {:.4e} V·s/m, K_p = {:.4e} V/Pa ({} iterations, cost {:.4e} \
          from {:.4e} passive; full-state LQR bound {:.4e}).\n\n",

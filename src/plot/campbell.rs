@@ -1,15 +1,14 @@
 //! Campbell diagram (rotor §6.1, eq. 22): tracked damped natural frequencies and damping ratios
 //! against speed, from a [`Campbell`] result.
 
-use super::{LegendCorner, Panel, Series};
+use super::{Panel, Series};
 use crate::rotor::campbell::Campbell;
 use crate::rotor::modal::Whirl;
 
 /// Campbell plot: tracked frequencies vs speed (forward solid, backward dashed), the 1×
-/// line and the critical speeds.
+/// line (thin black, a reference: "1× (synchronous)") and the critical speeds.
 pub fn campbell_panels(c: &Campbell) -> Vec<Panel> {
-    let mut p = Panel::new("Campbell diagram", "speed (Hz)", "damped natural frequency (Hz)")
-        .legend_at(LegendCorner::UpperLeft);
+    let mut p = Panel::new("Campbell diagram", "speed (Hz)", "damped natural frequency (Hz)");
     for (m, tr) in c.tracks.iter().enumerate() {
         let fwd = tr.iter().filter(|x| x.whirl == Whirl::Forward).count();
         let bwd = tr.iter().filter(|x| x.whirl == Whirl::Backward).count();
@@ -29,7 +28,7 @@ pub fn campbell_panels(c: &Campbell) -> Vec<Panel> {
     }
     let smax = *c.speeds_hz.last().unwrap_or(&0.0);
     let smin = c.speeds_hz[0];
-    p = p.with(Series::line("1× speed", vec![smin, smax], vec![smin, smax]).dashed());
+    p = p.with(Series::line("1× (synchronous)", vec![smin, smax], vec![smin, smax]).reference());
     for cs in c.critical_speeds() {
         p = p.vline(cs.speed_hz, format!("{:.1} Hz", cs.speed_hz));
     }

@@ -8,7 +8,10 @@ use std::f64::consts::TAU;
 
 /// Damped frequency and damping ratio of every eigenvalue against speed (markers), for the open
 /// loop and, with a closed-loop sweep, the closed loop; frequencies above `fmax_hz` are left out
-/// (the valve and chamber poles). The frequency panel carries the 1× line.
+/// (the valve and chamber poles). The frequency panel carries the 1× line (a black reference
+/// line). Damping ratios are on a log axis (they span decades); eigenvalues with ζ ≤ 0
+/// (undamped or unstable), which a log axis cannot show, are counted in a note with the
+/// smallest ζ.
 pub fn eigenvalue_panels(
     speeds_hz: &[f64],
     open: &[Vec<Complex64>],
@@ -28,7 +31,7 @@ pub fn eigenvalue_panels(
     };
     let freq = |l: Complex64| l.im / TAU;
     let mut f_panel = Panel::new("damped natural frequencies", "rotor speed (Hz)", "frequency (Hz)");
-    let mut z_panel = Panel::new("damping ratio", "rotor speed (Hz)", "ζ (–)");
+    let mut z_panel = Panel::new("damping ratio", "rotor speed (Hz)", "ζ (–)").log(false, true);
     let (x, y) = points(open, freq);
     f_panel = f_panel.with(Series::line("open loop", x, y).markers());
     let (x, y) = points(open, damping_ratio);
@@ -39,7 +42,19 @@ pub fn eigenvalue_panels(
         let (x, y) = points(c, damping_ratio);
         z_panel = z_panel.with(Series::line("closed loop", x, y).markers());
     }
+    for (name, s) in [("open loop", Some(open)), ("closed loop", closed)] {
+        let Some(s) = s else { continue };
+        let (_, z) = points(s, damping_ratio);
+        let bad: Vec<f64> = z.iter().copied().filter(|z| *z <= 0.0).collect();
+        if !bad.is_empty() {
+            let min = bad.iter().copied().fold(f64::INFINITY, f64::min);
+            z_panel = z_panel.note(format!(
+                "{name}: {} eigenvalue(s) with ζ ≤ 0 (undamped or unstable) not shown on the log axis, smallest ζ = {min:.3e}",
+                bad.len()
+            ));
+        }
+    }
     let top = speeds_hz.iter().copied().fold(0.0, f64::max).min(fmax_hz);
-    f_panel = f_panel.with(Series::line("1× (synchronous)", vec![0.0, top], vec![0.0, top]));
+    f_panel = f_panel.with(Series::line("1× (synchronous)", vec![0.0, top], vec![0.0, top]).reference());
     vec![f_panel, z_panel]
 }

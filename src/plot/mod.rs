@@ -5,6 +5,13 @@
 //! file per figure kind: Bode, Campbell, unbalance orbit, coupled response, support, fit overlay)
 //! are plain data and always available; drawing them as SVG ([`svg::render_svg`],
 //! [`svg::write_svg`], re-exported here) needs the `plot` feature (plotters).
+//!
+//! One style for every figure (see [`svg`]): ticks chosen and labelled by the renderer (one
+//! notation per axis, 2–5 sub-decade labels on a log axis shorter than 2.5 decades), the legend
+//! in a strip below the axes (never over data), swatches that show a curve's dashes, horizontal
+//! and vertical reference lines whose labels are placed where they hit no data and no other
+//! label, and reference lines far outside the data's range named in a note instead of setting
+//! the scale.
 
 pub mod bode;
 pub mod campbell;
@@ -32,6 +39,13 @@ pub struct Series {
     pub dashed: bool,
     /// Draw markers instead of a line (measured data).
     pub markers: bool,
+    /// A reference curve (such as the 1× line of a Campbell diagram): thin, black, outside the
+    /// palette, so that it reads as neither a mode nor a measurement.
+    pub reference: bool,
+    /// Line with a marker at every point (a sweep of few points).
+    pub marked: bool,
+    /// A wide pale band beneath the other curves (an envelope such as an orbit's major axis).
+    pub halo: bool,
 }
 
 impl Series {
@@ -43,6 +57,9 @@ impl Series {
             ys,
             dashed: false,
             markers: false,
+            reference: false,
+            marked: false,
+            halo: false,
         }
     }
     /// A dashed line.
@@ -53,6 +70,21 @@ impl Series {
     /// Markers only.
     pub fn markers(mut self) -> Self {
         self.markers = true;
+        self
+    }
+    /// A reference curve (thin black line outside the palette).
+    pub fn reference(mut self) -> Self {
+        self.reference = true;
+        self
+    }
+    /// Line with a marker at every point.
+    pub fn marked(mut self) -> Self {
+        self.marked = true;
+        self
+    }
+    /// A wide pale band beneath the other curves.
+    pub fn halo(mut self) -> Self {
+        self.halo = true;
         self
     }
 }
@@ -72,13 +104,22 @@ pub struct Panel {
     pub log_y: bool,
     /// The curves.
     pub series: Vec<Series>,
-    /// Vertical marker lines (x position, label), e.g. characteristic frequencies.
+    /// Vertical marker lines (x position, label), e.g. characteristic frequencies; the labels
+    /// sit in a band above the data.
     pub vlines: Vec<(f64, String)>,
-    /// Where the legend goes (only drawn with two or more series).
+    /// Horizontal reference lines (y position, label), e.g. limits; one far outside the data's
+    /// range (beyond 2.5× its span, or a decade on a log axis) is named in a note instead of
+    /// stretching the axis.
+    pub hlines: Vec<(f64, String)>,
+    /// Notes printed in the legend strip below the axes.
+    pub notes: Vec<String>,
+    /// Kept for compatibility: the legend is always drawn in a strip below the axes (outside the
+    /// data), whatever the corner.
     pub legend: LegendCorner,
 }
 
-/// Corner of a panel that holds the legend.
+/// Corner of a panel that held the legend (kept for compatibility; the legend is now drawn
+/// below the axes, where it covers no data).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LegendCorner {
     /// Top right (default).
@@ -103,10 +144,12 @@ impl Panel {
             log_y: false,
             series: Vec::new(),
             vlines: Vec::new(),
+            hlines: Vec::new(),
+            notes: Vec::new(),
             legend: LegendCorner::UpperRight,
         }
     }
-    /// Put the legend in another corner.
+    /// Kept for compatibility (the legend is drawn below the axes).
     pub fn legend_at(mut self, corner: LegendCorner) -> Self {
         self.legend = corner;
         self
@@ -125,6 +168,16 @@ impl Panel {
     /// Add a vertical marker.
     pub fn vline(mut self, x: f64, label: impl Into<String>) -> Self {
         self.vlines.push((x, label.into()));
+        self
+    }
+    /// Add a horizontal reference line.
+    pub fn hline(mut self, y: f64, label: impl Into<String>) -> Self {
+        self.hlines.push((y, label.into()));
+        self
+    }
+    /// Add a note (printed below the axes).
+    pub fn note(mut self, text: impl Into<String>) -> Self {
+        self.notes.push(text.into());
         self
     }
 }

@@ -6,7 +6,8 @@ use crate::system::support::SupportCoefficients;
 
 /// Plot panels of a coefficient table: stiffness and damping against frequency (log axis),
 /// direct terms xx (and yy where it differs), cross terms where any is non-zero; the passive
-/// actuator dashed beside `controlled` when given.
+/// actuator dashed beside `controlled` when given. The damping axis is logarithmic when every
+/// plotted damping is positive.
 pub fn support_panels(
     passive: &[SupportCoefficients],
     controlled: Option<&[SupportCoefficients]>,
@@ -55,6 +56,14 @@ pub fn support_panels(
             add(passive, "passive", true);
         }
         None => add(passive, "passive", false),
+    }
+    // Damping falls by decades above ω_K: a log axis when every plotted value is positive.
+    let positive = c_panel
+        .series
+        .iter()
+        .all(|s| s.ys.iter().all(|v| *v > 0.0 || !v.is_finite()));
+    if positive {
+        c_panel = c_panel.log(true, true);
     }
     vec![k_panel, c_panel]
 }
