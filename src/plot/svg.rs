@@ -1138,7 +1138,7 @@ mod tests {
         assert!(note.text.contains("+ΔP_S/2 = 1.050e7 (above)"), "{}", note.text);
         // A limit within the data's scale is drawn and included.
         let p = Panel::new("p", "t", "y")
-            .with(Series::line("σ", t, y.iter().map(|v| 5e8 + v * 100.0).collect()))
+            .with(Series::line("σ", t, y.iter().map(|v| 5e8 + v * 1000.0).collect()))
             .hline(9e8, "permitted");
         let pl = plan(&p, px(CELL_W));
         assert_eq!(pl.hlines, [0]);
