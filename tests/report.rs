@@ -201,3 +201,225 @@ fn paper_report_is_one_self_contained_page_with_the_summary_numbers() {
     assert!(html.contains(&s), "ω_α reading missing: {s}");
     assert!(html.contains("Reading (two-mode model):"));
 }
+
+/// `n` equally spaced speeds from `a` to `b` (the report's grid).
+fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
+    (0..n).map(|k| a + (b - a) * k as f64 / (n - 1) as f64).collect()
+}
+
+#[test]
+fn rotor_report_of_a_ross_rotor_alone_states_the_campbell_critical_speeds() {
+    let d = tmpdir("rotor");
+    let out = d.join("r.html");
+    let rotor = format!(
+        "{}/tests/data/ross/rotor_example.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let (code, _, err) = run(&[
+        "report",
+        "--rotor",
+        &rotor,
+        "--speeds-hz",
+        "0:160",
+        "--campbell-points",
+        "33",
+        "--speed-points",
+        "81",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(&out).unwrap();
+    check_self_contained(&html);
+    let n = check_well_formed(&html);
+    // Geometry drawing, Campbell diagram, unbalance response.
+    assert_eq!(n.get("svg"), Some(&3), "{n:?}");
+    for id in ["geometry", "campbell", "modes", "unbalance"] {
+        assert!(
+            html.contains(&format!("<h2 id=\"{id}\">")),
+            "section {id} missing"
+        );
+    }
+    for id in ["coupled", "margins", "demand"] {
+        assert!(
+            !html.contains(&format!("<h2 id=\"{id}\">")),
+            "section {id} without an actuator"
+        );
+    }
+    assert!(
+        html.contains("No actuator given"),
+        "open-loop-only statement missing"
+    );
+    assert!(html.contains("No operating speed range given"));
+    // The critical speeds printed are the library's Campbell result, refined.
+    use hydrorotor::rotor::{campbell::campbell, critical::refined_critical_speeds, modal::modes_at};
+    let model = hydrorotor::rotor::load_rotor(std::path::Path::new(&rotor)).unwrap();
+    let tracked = 6 + hydrorotor::report::rotor::SPARE_TRACKS;
+    let c = campbell(
+        &model,
+        &linspace(0.0, 160.0, 33),
+        tracked,
+        &hydrorotor::progress::NoProgress,
+    )
+    .unwrap();
+    let crit = refined_critical_speeds(&c, &|s| modes_at(&model, hydrorotor::units::Hz(s))).unwrap();
+    assert!(!crit.is_empty());
+    for cs in &crit {
+        let s = format!("{:.6} Hz", cs.speed_hz);
+        assert!(html.contains(&s), "critical speed {s} not on the page");
+    }
+    // The first mode at standstill, as `rotor modal` gives it.
+    let m0 = &modes_at(&model, hydrorotor::units::Hz(0.0)).unwrap()[0];
+    assert!(html.contains(&format!("{:.4} Hz", m0.freq_hz)));
+    // No unbalance in a ROSS file: the ISO 21940 default is said.
+    assert!(html.contains("ISO 21940"));
+}
+
+#[test]
+fn rotor_report_with_actuator_and_gain_has_closed_loop_margins_and_demand() {
+    use hydrorotor::system::control::{design_output_feedback, DesignWeights};
+    let d = tmpdir("rotor-gain");
+    let ex = hydrorotor::system::example::default_rotor_two_mode().unwrap();
+    let p = hydrorotor::actuator::ActuatorParams::paper_fig6();
+    let g = design_output_feedback(&ex.rotor, &p, 100.0, &DesignWeights::default(), None).unwrap();
+    let gain = d.join("gain.toml");
+    std::fs::write(&gain, g.to_toml_string().unwrap()).unwrap();
+    let rotor = format!("{}/examples/rotor-default.toml", env!("CARGO_MANIFEST_DIR"));
+    let out = d.join("r.html");
+    let (code, _, err) = run(&[
+        "report",
+        "--rotor",
+        &rotor,
+        "--actuator",
+        "fig6",
+        "--gain",
+        gain.to_str().unwrap(),
+        "--operating-hz",
+        "80:120",
+        "--speeds-hz",
+        "0:160",
+        "--campbell-points",
+        "31",
+        "--speed-points",
+        "101",
+        "--margin-points",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(&out).unwrap();
+    check_self_contained(&html);
+    let n = check_well_formed(&html);
+    // Matrix form: no drawing; Campbell, unbalance, coupled response, margins, demand.
+    assert_eq!(n.get("svg"), Some(&5), "{n:?}");
+    for id in [
+        "geometry",
+        "campbell",
+        "modes",
+        "unbalance",
+        "coupled",
+        "stability",
+        "margins",
+        "demand",
+    ] {
+        assert!(
+            html.contains(&format!("<h2 id=\"{id}\">")),
+            "section {id} missing"
+        );
+    }
+    assert!(html.contains("Matrix form"));
+    assert!(html.contains("Closed loop, node"));
+    assert!(html.contains("API 617"));
+    // The closed-loop margin at the first margin speed, as `system margins` computes it.
+    use hydrorotor::system::margins::{loop_margins, MarginGrid};
+    let model = hydrorotor::rotor::load_rotor(std::path::Path::new(&rotor)).unwrap();
+    // Margin speeds: 4 from 160/4 to 160 Hz.
+    let first = 40.0;
+    let m = loop_margins(&model, &p, &g.gain, first, &MarginGrid::default()).unwrap();
+    let s = format!(
+        "{:.3} at {:.1} Hz",
+        m.mimo_disk_margin.value, m.mimo_disk_margin.freq_hz
+    );
+    assert!(html.contains(&s), "MIMO disk margin {s} not on the page");
+}
+
+#[test]
+fn names_are_escaped_and_bad_input_leaves_the_report_untouched() {
+    let d = tmpdir("bad");
+    let src = format!(
+        "{}/tests/data/ross/rotor_tapered.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let odd = d.join("a&b<c>.toml");
+    std::fs::copy(&src, &odd).unwrap();
+    let out = d.join("r.html");
+    let (code, _, err) = run(&[
+        "report",
+        "--rotor",
+        odd.to_str().unwrap(),
+        "--campbell-points",
+        "9",
+        "--speed-points",
+        "31",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(&out).unwrap();
+    check_well_formed(&html);
+    assert!(html.contains("a&amp;b&lt;c&gt;.toml"));
+    assert!(!html.contains("a&b<c>"));
+
+    // An existing report stays as it was on every bad input.
+    std::fs::write(&out, "OLD").unwrap();
+    let bad_rotor = d.join("bad.toml");
+    let text = std::fs::read_to_string(&src).unwrap();
+    let bad = text.replacen("rho = ", "rho = -", 1);
+    assert_ne!(bad, text);
+    std::fs::write(&bad_rotor, bad).unwrap();
+    let o = out.to_str().unwrap();
+    let b = bad_rotor.to_str().unwrap();
+    let missing = d.join("missing.toml");
+    let m = missing.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["report", "--rotor", b, "--out", o], "bad.toml"),
+        (vec!["report", "--rotor", m, "--out", o], "missing.toml"),
+        (
+            vec!["report", "--rotor", &src, "--operating-hz", "120:80", "--out", o],
+            "--operating-hz",
+        ),
+        (
+            vec!["report", "--rotor", &src, "--speeds-hz", "0:-5", "--out", o],
+            "--speeds-hz",
+        ),
+        (
+            vec!["report", "--rotor", &src, "--actuator", m, "--out", o],
+            "missing.toml",
+        ),
+        (
+            vec![
+                "report",
+                "--rotor",
+                &src,
+                "--out",
+                d.join("r.pdf").to_str().unwrap(),
+            ],
+            "--out",
+        ),
+        (
+            vec!["report", "--rotor", &src, "--modes", "0", "--out", o],
+            "--modes",
+        ),
+    ] {
+        let (code, _, err) = run(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: `{err}` lacks `{needle}`");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert_eq!(
+            std::fs::read_to_string(&out).unwrap(),
+            "OLD",
+            "{args:?} touched the report"
+        );
+    }
+}

@@ -5,6 +5,7 @@ pub(crate) mod common;
 mod identify;
 mod membrane;
 mod paper;
+mod report;
 mod rotor;
 mod simulate;
 mod system;
@@ -38,6 +39,8 @@ enum Command {
     Membrane(membrane::MembraneArgs),
     /// Reproduce the paper's figures and numbers into a folder.
     Paper(paper::PaperArgs),
+    /// Design review of a rotor (with an actuator and gain) as one self-contained HTML page.
+    Report(Box<report::ReportArgs>),
     /// Identify actuator parameters from a noise-excited record or a measured FRF (§5, Fig. 8).
     Identify(Box<identify::IdentifyArgs>),
     /// The rotor with the active chamber system (eq. 23–30): eigenvalues, unbalance response,
@@ -126,6 +129,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Actuator(cmd) => actuator::run(cmd),
         Command::Membrane(args) => membrane::run(args),
         Command::Paper(args) => paper::run(args),
+        Command::Report(args) => report::run(*args),
         Command::Rotor(cmd) => rotor::run(cmd),
         Command::Identify(args) => identify::run(*args),
         Command::System(cmd) => system::run(cmd),
