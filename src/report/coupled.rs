@@ -141,16 +141,22 @@ pub(super) fn coupled_sections(
             .iter()
             .map(|p| p.min_damping_ratio)
             .fold(f64::INFINITY, f64::min);
+        // ζ at the eigen-solver's rounding: an undamped mode, neither proven stable nor unstable.
+        let marginal = zmin.abs() < 1e-9;
         let stable = worst.max_re_per_s < 0.0;
+        let (word, mark) = if marginal {
+            ("marginal: an undamped mode (ζ at rounding level)", mark_of(None))
+        } else if stable {
+            ("stable", mark_of(Some(true)))
+        } else {
+            ("UNSTABLE", mark_of(Some(false)))
+        };
         rows.push(vec![
             Cell::Text(name.into()),
-            Cell::Num(format!("{:.4} 1/s", worst.max_re_per_s)),
+            Cell::Num(format!("{:.4e} 1/s", worst.max_re_per_s)),
             Cell::Num(format!("{:.2} Hz", worst.speed_hz)),
             Cell::Num(format!("{zmin:.4e}")),
-            Cell::Marked(
-                if stable { "stable" } else { "UNSTABLE" }.into(),
-                mark_of(Some(stable)),
-            ),
+            Cell::Marked(word.into(), mark),
         ]);
     }
     page.para(&format!(
@@ -211,7 +217,7 @@ pub(super) fn coupled_sections(
                     "{:.3} at {:.1} Hz",
                     m.mimo_disk_margin.value, m.mimo_disk_margin.freq_hz
                 )),
-                Cell::Num(format!("{:.4} 1/s", m.closed_loop_max_re_per_s)),
+                Cell::Num(format!("{:.4e} 1/s", m.closed_loop_max_re_per_s)),
                 Cell::Num(m.samples.to_string()),
             ]);
         }
