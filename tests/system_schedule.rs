@@ -106,7 +106,16 @@ fn designed_schedule_is_stable_along_the_run_up() {
         margin_grid_points: 200,
         ..Default::default()
     };
-    let s = design_schedule(&ex.rotor, &act, &ex.runner, &[50.0, 190.0], &opts, &NoProgress).unwrap();
+    let s = design_schedule(
+        &ex.rotor,
+        &act,
+        &ex.runner,
+        &[50.0, 190.0],
+        &opts,
+        None,
+        &NoProgress,
+    )
+    .unwrap();
     let between: Vec<f64> = (0..=24).map(|i| 5.0 + 10.0 * i as f64).collect();
     let chk = check_schedule(&ex.rotor, &act, &s, &between).unwrap();
     let worst = chk.iter().map(|c| c.disk_margin).fold(f64::INFINITY, f64::min);

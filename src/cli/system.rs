@@ -9,10 +9,11 @@ use hydrorotor::rotor::RotorModel;
 use hydrorotor::system::control::{
     design_output_feedback, discrete_controller, DesignWeights, GainStructure, StaticGain,
 };
+use hydrorotor::system::controller::Controller;
 use hydrorotor::system::coupled::{node_outputs, OutputRow};
 use hydrorotor::system::example::{default_rotor_full, default_rotor_two_mode, ExampleRotor};
-use hydrorotor::system::response::{eigenvalues, stability_sweep, unbalance_response};
-use hydrorotor::system::runup::{run_up_streaming, RunUpSpec};
+use hydrorotor::system::response::{eigenvalues, unbalance_response_with};
+use hydrorotor::system::runup::{run_up_streaming_with, RunUpSpec};
 use hydrorotor::{Error, Result};
 use std::path::PathBuf;
 
@@ -85,8 +86,11 @@ pub struct ModalArgs {
     /// Rotor speed, Hz.
     #[arg(allow_negative_numbers = true, long)]
     speed_hz: f64,
-    /// Controller gain file (`gain = [[6], [6]]`); open loop when absent.
-    #[arg(long)]
+    /// Controller file: a static gain (TOML `gain = [[6], [6]]`), a gain schedule (TOML, one
+    /// `[[point]]` with `speed_hz` and `gain` per design speed, interpolated linearly) or a
+    /// dynamic controller (continuous state-space JSON, e.g. from `system design-lqg`);
+    /// recognised by content. Open loop when absent.
+    #[arg(long, visible_alias = "controller")]
     gain: Option<PathBuf>,
     /// Output table (`re_per_s,im_rad_s,freq_hz,damping_ratio`), `.csv` or `.json` by
     /// extension; CSV on stdout when absent.
@@ -98,8 +102,11 @@ pub struct ModalArgs {
 pub struct UnbalanceArgs {
     #[command(flatten)]
     model: ModelArgs,
-    /// Controller gain file; open loop when absent.
-    #[arg(long)]
+    /// Controller file: a static gain (TOML `gain = [[6], [6]]`), a gain schedule (TOML, one
+    /// `[[point]]` with `speed_hz` and `gain` per design speed, interpolated linearly) or a
+    /// dynamic controller (continuous state-space JSON, e.g. from `system design-lqg`);
+    /// recognised by content. Open loop when absent.
+    #[arg(long, visible_alias = "controller")]
     gain: Option<PathBuf>,
     /// Speeds, Hz: a range `A:B` with --speed-points N (N equally spaced speeds from A to B),
     /// or a list `a,b,c`.
@@ -162,6 +169,16 @@ pub struct DesignArgs {
     /// the output-feedback result) — what measuring every state would add.
     #[arg(long)]
     pub(super) full_state_reference: bool,
+    /// Range design of a gain schedule: one gain per point (Hz, comma-separated, increasing),
+    /// each designed over the --speeds-hz speeds nearest to it, interpolated linearly between
+    /// the points; written as a schedule file (`[[point]]` tables) that every `--gain` takes.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        requires = "speeds_hz"
+    )]
+    pub(super) schedule_points_hz: Vec<f64>,
     /// Range design: node whose (x, y) and (α, β) orbits enter the objective besides the
     /// bearing; the example's runner (node 2) by default.
     #[arg(allow_negative_numbers = true, long)]
@@ -219,8 +236,11 @@ pub struct DesignLqgArgs {
 pub struct StabilityArgs {
     #[command(flatten)]
     model: ModelArgs,
-    /// Controller gain file; open loop when absent.
-    #[arg(long)]
+    /// Controller file: a static gain (TOML `gain = [[6], [6]]`), a gain schedule (TOML, one
+    /// `[[point]]` with `speed_hz` and `gain` per design speed, interpolated linearly) or a
+    /// dynamic controller (continuous state-space JSON, e.g. from `system design-lqg`);
+    /// recognised by content. Open loop when absent.
+    #[arg(long, visible_alias = "controller")]
     gain: Option<PathBuf>,
     /// Speeds, Hz: a range `A:B` with --speed-points N (N equally spaced speeds from A to B),
     /// or a list `a,b,c`.
@@ -251,8 +271,11 @@ pub struct StabilityArgs {
 pub struct RunupArgs {
     #[command(flatten)]
     model: ModelArgs,
-    /// Controller gain file; open loop when absent.
-    #[arg(long)]
+    /// Controller file: a static gain (TOML `gain = [[6], [6]]`), a gain schedule (TOML, one
+    /// `[[point]]` with `speed_hz` and `gain` per design speed, interpolated linearly) or a
+    /// dynamic controller (continuous state-space JSON, e.g. from `system design-lqg`);
+    /// recognised by content. Open loop when absent.
+    #[arg(long, visible_alias = "controller")]
     gain: Option<PathBuf>,
     /// Start speed, Hz.
     #[arg(allow_negative_numbers = true, long, default_value_t = 0.0)]
@@ -411,11 +434,16 @@ pub(super) fn load_gain(p: Option<&PathBuf>) -> Result<Option<StaticGain>> {
     p.map(|p| StaticGain::load(p)).transpose()
 }
 
+/// Any controller file (static gain, schedule, dynamic; [`Controller::load`]).
+pub(super) fn load_controller(p: Option<&PathBuf>) -> Result<Option<Controller>> {
+    p.map(|p| Controller::load(p)).transpose()
+}
+
 fn modal(a: ModalArgs) -> anyhow::Result<()> {
     super::common::check_table_out("--out", a.out.as_deref())?;
     let (ex, act) = load_model(&a.model)?;
-    let gain = load_gain(a.gain.as_ref())?;
-    let ev = eigenvalues(&ex.rotor, &act, gain.as_ref().map(|g| &g.gain), a.speed_hz)?;
+    let ctl = load_controller(a.gain.as_ref())?;
+    let ev = hydrorotor::system::response::eigenvalues_with(&ex.rotor, &act, ctl.as_ref(), a.speed_hz)?;
     let mut t = CsvTable::new(&["re_per_s", "im_rad_s", "freq_hz", "damping_ratio"]);
     for l in ev {
         let z = if l.norm() > 0.0 { -l.re / l.norm() } else { 1.0 };
@@ -427,7 +455,7 @@ fn modal(a: ModalArgs) -> anyhow::Result<()> {
 
 fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
     let (ex, act) = load_model(&a.model)?;
-    let gain = load_gain(a.gain.as_ref())?;
+    let ctl = load_controller(a.gain.as_ref())?;
     let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz, a.speed_points, "--speed-points")?;
     super::common::check_table_out("--out", a.out.as_deref())?;
     super::common::check_verdict_out(a.verdict.as_deref())?;
@@ -442,14 +470,7 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
         _ => return Err(Error::invalid("unbalance", "give --coordinate I or --node N").into()),
     };
     let pb = progress(speeds.len() as u64, "unbalance response");
-    let r = unbalance_response(
-        &ex.rotor,
-        &act,
-        gain.as_ref().map(|g| &g.gain),
-        &extra,
-        &speeds,
-        &pb,
-    )?;
+    let r = unbalance_response_with(&ex.rotor, &act, ctl.as_ref(), &extra, &speeds, &pb)?;
     pb.finish_and_clear();
     let mut table = if node_mode {
         r.node_table()
@@ -494,13 +515,12 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
             )
         };
         let amp: Vec<f64> = table.rows.iter().map(|r| r[col]).collect();
-        let k = gain.as_ref().map(|g| &g.gain);
         let ci = coordinate.unwrap_or(0);
         let exact = |s: f64| -> hydrorotor::Result<f64> {
-            let r = unbalance_response(
+            let r = unbalance_response_with(
                 &ex.rotor,
                 &act,
-                k,
+                ctl.as_ref(),
                 &extra,
                 &[s],
                 &hydrorotor::progress::NoProgress,
@@ -567,7 +587,12 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
         .collect();
     modes_hz.sort_by(f64::total_cmp);
     modes_hz.dedup_by(|b, a| (*b - *a).abs() <= 5e-3 * *a);
-    super::system_loop::print_support_reading(&act, Some(&g.gain), &modes_hz, "the open-loop modes")?;
+    super::system_loop::print_support_reading(
+        &act,
+        Some(&hydrorotor::system::controller::Frozen::Gain(g.gain.clone())),
+        &modes_hz,
+        "the open-loop modes",
+    )?;
     // The classical margins of the designed loop at the design speed (details: `system margins`).
     let m = hydrorotor::system::margins::loop_margins(
         &ex.rotor,
@@ -590,7 +615,9 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
         m.mimo_disk_margin.value
     );
     let speeds = check_speeds;
-    let sweep = stability_sweep(&ex.rotor, &act, Some(&g.gain), &speeds)?;
+    let ev = hydrorotor::system::response::eigenvalue_sweep(&ex.rotor, &act, Some(&g.gain), &speeds)?;
+    let sweep = hydrorotor::system::response::stability_points(&speeds, &ev);
+    let least_damped = least_damped_in_band(&speeds, &ev);
     let worst =
         sweep.iter().cloned().fold(
             None::<hydrorotor::system::response::StabilityPoint>,
@@ -624,6 +651,7 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
         omega_k_ratio: omega_k_ratios(&act, &g.gain)?,
         worst,
         checked_hz: Some((speeds[0], speeds[speeds.len() - 1])),
+        least_damped,
         n_dof: ex.rotor.n_dof(),
     }));
     if let Some(p) = &a.verdict {
@@ -637,8 +665,27 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The largest of the check speeds, Hz.
+pub(super) fn top_speed(speeds_hz: &[f64]) -> f64 {
+    speeds_hz.iter().copied().fold(0.0, f64::max)
+}
+
+/// The least damped closed-loop mode of an eigenvalue sweep in the damping floor's band
+/// ([`hydrorotor::system::verdict::DAMPING_BAND_FACTOR`] × the top check speed).
+pub(super) fn least_damped_in_band(
+    speeds_hz: &[f64],
+    ev: &[Vec<num_complex::Complex64>],
+) -> Option<hydrorotor::system::response::LeastDamped> {
+    hydrorotor::system::response::least_damped_below(
+        speeds_hz,
+        ev,
+        hydrorotor::system::verdict::DAMPING_BAND_FACTOR * top_speed(speeds_hz),
+    )
+}
+
 fn design_lqg_cmd(a: DesignLqgArgs) -> anyhow::Result<()> {
     use hydrorotor::system::dynamic::{design_lqg, eigenvalues_dynamic};
+    use hydrorotor::system::verdict::damping_check;
     use hydrorotor::verdict::{Bound, Check, Verdict};
     if let Some(p) = &a.out {
         super::common::out_format("--out", p, &[super::common::OutFormat::Json])?;
@@ -668,14 +715,14 @@ fn design_lqg_cmd(a: DesignLqgArgs) -> anyhow::Result<()> {
         ))
         .to_json_string()?;
     let mut worst = (f64::NAN, f64::NEG_INFINITY);
+    let mut ev = Vec::with_capacity(speeds.len());
     for &s in &speeds {
-        let re = eigenvalues_dynamic(&ex.rotor, &act, &k, s)?
-            .iter()
-            .map(|l| l.re)
-            .fold(f64::NEG_INFINITY, f64::max);
+        let e = eigenvalues_dynamic(&ex.rotor, &act, &k, s)?;
+        let re = e.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
         if re > worst.1 {
             worst = (s, re);
         }
+        ev.push(e);
     }
     eprintln!(
         "LQG controller ({} states) at {} Hz; closed loop over {}–{} Hz: max Re λ = {:.4e} 1/s at {} Hz",
@@ -699,6 +746,9 @@ fn design_lqg_cmd(a: DesignLqgArgs) -> anyhow::Result<()> {
             worst.0
         ),
     ));
+    if let Some(c) = damping_check(least_damped_in_band(&speeds, &ev), top_speed(&speeds)) {
+        v.push(c);
+    }
     super::common::judge(&v)?;
     write_or_stdout(a.out.as_deref(), &text)?;
     if let Some(p) = &a.out {
@@ -709,25 +759,24 @@ fn design_lqg_cmd(a: DesignLqgArgs) -> anyhow::Result<()> {
 
 fn stability(a: StabilityArgs) -> anyhow::Result<()> {
     let (ex, act) = load_model(&a.model)?;
-    let gain = load_gain(a.gain.as_ref())?;
+    let ctl = load_controller(a.gain.as_ref())?;
     let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz, a.speed_points, "--speed-points")?;
     super::common::check_table_out("--out", a.out.as_deref())?;
     if let Some(p) = &a.modes_out {
         super::common::check_table_out("--modes-out", Some(p))?;
     }
     hydrorotor::error::require_positive("--plot-fmax-hz", a.plot_fmax_hz)?;
-    use hydrorotor::system::response::{eigenvalue_sweep, eigenvalue_table, stability_points};
-    let k = gain.as_ref().map(|g| &g.gain);
+    use hydrorotor::system::response::{eigenvalue_sweep_with, eigenvalue_table, stability_points};
     // One eigenvalue sweep serves the summary, --modes-out and --plot.
-    let ev = eigenvalue_sweep(&ex.rotor, &act, k, &speeds)?;
+    let ev = eigenvalue_sweep_with(&ex.rotor, &act, ctl.as_ref(), &speeds)?;
     let sweep = stability_points(&speeds, &ev);
     if a.modes_out.is_some() || a.plot.is_some() {
         if let Some(p) = &a.modes_out {
             super::common::write_table("--modes-out", Some(p), &eigenvalue_table(&speeds, &ev))?;
         }
         if let Some(p) = &a.plot {
-            let (open, closed) = if k.is_some() {
-                (eigenvalue_sweep(&ex.rotor, &act, None, &speeds)?, Some(ev))
+            let (open, closed) = if ctl.is_some() {
+                (eigenvalue_sweep_with(&ex.rotor, &act, None, &speeds)?, Some(ev))
             } else {
                 (ev, None)
             };
@@ -798,7 +847,7 @@ fn runup(a: RunupArgs) -> anyhow::Result<()> {
         .into());
     }
     let (ex, act) = load_model(&a.model)?;
-    let gain = load_gain(a.gain.as_ref())?;
+    let ctl = load_controller(a.gain.as_ref())?;
     let extra = match a.node {
         Some(n) => node_outputs(&ex.rotor, &ex.runner, n)?,
         None => vec![],
@@ -832,66 +881,58 @@ fn runup(a: RunupArgs) -> anyhow::Result<()> {
     let mut kept: Option<CsvTable> = None;
     let mut line = String::new();
     let mut header_done = false;
-    let summary = run_up_streaming(
-        &ex.rotor,
-        &act,
-        gain.as_ref().map(|g| &g.gain),
-        &extra,
-        &spec,
-        &pb,
-        &mut |s| {
-            line.clear();
-            let header = || {
-                let mut h = vec!["t_s".to_string(), "speed_hz".to_string()];
-                h.extend(
-                    s.output_names
-                        .iter()
-                        .map(|s| hydrorotor::system::coupled::output_name_with_unit(s)),
-                );
-                h.extend(["u_vx_v".to_string(), "u_vy_v".to_string()]);
-                h
-            };
-            if keep {
-                let t = kept.get_or_insert_with(|| CsvTable::new(&header()));
-                let mut row = vec![s.t_s, s.speed_hz];
-                row.extend(s.outputs);
-                row.extend(s.voltage);
-                t.push(row);
-            }
-            if file.is_none() && !to_stdout {
-                return Ok(());
-            }
-            if !header_done {
-                line.push_str(&header().join(","));
-                line.push('\n');
-                header_done = true;
-            }
-            let mut first = true;
-            for v in [s.t_s, s.speed_hz]
-                .iter()
-                .chain(s.outputs.iter())
-                .chain(s.voltage.iter())
-            {
-                if !first {
-                    line.push(',');
-                }
-                first = false;
-                line.push_str(&hydrorotor::io::csv_table::format_number(*v));
-            }
+    let summary = run_up_streaming_with(&ex.rotor, &act, ctl.as_ref(), &extra, &spec, &pb, &mut |s| {
+        line.clear();
+        let header = || {
+            let mut h = vec!["t_s".to_string(), "speed_hz".to_string()];
+            h.extend(
+                s.output_names
+                    .iter()
+                    .map(|s| hydrorotor::system::coupled::output_name_with_unit(s)),
+            );
+            h.extend(["u_vx_v".to_string(), "u_vy_v".to_string()]);
+            h
+        };
+        if keep {
+            let t = kept.get_or_insert_with(|| CsvTable::new(&header()));
+            let mut row = vec![s.t_s, s.speed_hz];
+            row.extend(s.outputs);
+            row.extend(s.voltage);
+            t.push(row);
+        }
+        if file.is_none() && !to_stdout {
+            return Ok(());
+        }
+        if !header_done {
+            line.push_str(&header().join(","));
             line.push('\n');
-            match &mut file {
-                Some(f) => f.write_all(line.as_bytes()),
-                None => {
-                    use std::io::Write;
-                    // A closed pipe (e.g. `| head`) stops the printing, not the run.
-                    if stdout_open && stdout.write_all(line.as_bytes()).is_err() {
-                        stdout_open = false;
-                    }
-                    Ok(())
-                }
+            header_done = true;
+        }
+        let mut first = true;
+        for v in [s.t_s, s.speed_hz]
+            .iter()
+            .chain(s.outputs.iter())
+            .chain(s.voltage.iter())
+        {
+            if !first {
+                line.push(',');
             }
-        },
-    )
+            first = false;
+            line.push_str(&hydrorotor::io::csv_table::format_number(*v));
+        }
+        line.push('\n');
+        match &mut file {
+            Some(f) => f.write_all(line.as_bytes()),
+            None => {
+                use std::io::Write;
+                // A closed pipe (e.g. `| head`) stops the printing, not the run.
+                if stdout_open && stdout.write_all(line.as_bytes()).is_err() {
+                    stdout_open = false;
+                }
+                Ok(())
+            }
+        }
+    })
     .map_err(|e| in_flags(e, RUNUP_FLAGS))?;
     pb.finish_and_clear();
     {

@@ -4,7 +4,7 @@
 //! (`system::margins`).
 
 use super::common::{load_actuator, progress, write_or_stdout};
-use super::system::{load_gain, load_model, ModelArgs};
+use super::system::{load_model, ModelArgs};
 use clap::Args;
 use hydrorotor::actuator::ActuatorParams;
 use hydrorotor::io::CsvTable;
@@ -16,8 +16,9 @@ use std::path::PathBuf;
 pub struct MarginsArgs {
     #[command(flatten)]
     model: ModelArgs,
-    /// Controller gain file (`u = −K y`).
-    #[arg(long)]
+    /// Controller file: a static gain (`u = −K y`), a gain schedule or a dynamic controller
+    /// (see `system modal --gain`); the loop is broken at the valve inputs.
+    #[arg(long, visible_alias = "controller")]
     gain: PathBuf,
     /// Rotor speed, Hz (a table on stdout, or JSON with --json).
     #[arg(
@@ -61,9 +62,14 @@ pub struct SupportArgs {
     /// Actuator parameter file (TOML `[actuator]`); default: Fig. 6 data.
     #[arg(long)]
     actuator: Option<PathBuf>,
-    /// Controller gain file (`u = −K y`); the passive actuator (u = 0) when absent.
-    #[arg(long, conflicts_with = "target")]
+    /// Controller file: a static gain (`u = −K y`), a gain schedule (needs --speed-hz) or a
+    /// dynamic controller, whose transfer G_c(iω) acts as the gain −K(iω) (see
+    /// `system modal --gain`); the passive actuator (u = 0) when absent.
+    #[arg(long, visible_alias = "controller", conflicts_with = "target")]
     gain: Option<PathBuf>,
+    /// Rotor speed whose gain a --gain schedule gives, Hz.
+    #[arg(allow_negative_numbers = true, long)]
+    speed_hz: Option<f64>,
     /// Synthesise the gain instead: the support `K_N_PER_M,C_N_S_PER_M` (stiffness, damping) to
     /// reach exactly at --target-hz (decentralised, both axes alike); needs --gain-out.
     #[arg(long, allow_hyphen_values = true, requires_all = ["target_hz", "gain_out"])]
@@ -106,9 +112,9 @@ pub struct SupportArgs {
 
 pub fn margins(a: MarginsArgs) -> anyhow::Result<()> {
     use hydrorotor::lti::margins::{disk_gain_range, disk_phase_deg, AtFrequency};
-    use hydrorotor::system::margins::loop_margins;
+    use hydrorotor::system::margins::loop_margins_with;
     let (ex, act) = load_model(&a.model)?;
-    let gain = StaticGain::load(&a.gain)?;
+    let ctl = hydrorotor::system::controller::Controller::load(&a.gain)?;
     if !(10..=1_000_000).contains(&a.points) {
         return Err(Error::out_of_range("--points", a.points as f64, "10…1000000").into());
     }
@@ -146,7 +152,7 @@ pub fn margins(a: MarginsArgs) -> anyhow::Result<()> {
         let rows: Vec<Result<Vec<f64>>> = speeds
             .par_iter()
             .map(|&sp| {
-                let m = loop_margins(&ex.rotor, &act, &gain.gain, sp, &grid)?;
+                let m = loop_margins_with(&ex.rotor, &act, &ctl, sp, &grid)?;
                 let mut row = vec![sp, m.closed_loop_max_re_per_s];
                 for c in &m.channels {
                     let (g, gf) = opt(c.upper_gain_margin, f64::INFINITY);
@@ -167,9 +173,9 @@ pub fn margins(a: MarginsArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     hydrorotor::error::require_non_negative("--speed-hz", a.speed_hz)?;
-    let m = loop_margins(&ex.rotor, &act, &gain.gain, a.speed_hz, &grid)?;
+    let m = loop_margins_with(&ex.rotor, &act, &ctl, a.speed_hz, &grid)?;
     if let Some(p) = &a.plot {
-        let sys = hydrorotor::system::margins::loop_transfer(&ex.rotor, &act, &gain.gain, a.speed_hz)?;
+        let sys = hydrorotor::system::margins::loop_transfer_with(&ex.rotor, &act, &ctl, a.speed_hz)?;
         let freqs = hydrorotor::actuator::response::log_space_hz(a.fmin_hz, a.fmax_hz, 4000)?;
         let fr = sys.freq_response(&freqs)?;
         let mut curves = Vec::new();
@@ -221,8 +227,9 @@ pub fn margins(a: MarginsArgs) -> anyhow::Result<()> {
         hydrorotor::plot::write_svg(
             p,
             &format!(
-                "Loop-at-a-time transfers at {} Hz rotor speed, K from {}",
+                "Loop-at-a-time transfers at {} Hz rotor speed, {} from {}",
                 a.speed_hz,
+                ctl.describe(),
                 a.gain.display()
             ),
             &panels,
@@ -292,7 +299,8 @@ pub fn margins(a: MarginsArgs) -> anyhow::Result<()> {
 
 pub fn support(a: SupportArgs) -> anyhow::Result<()> {
     use hydrorotor::plot::support_panels;
-    use hydrorotor::system::support::{support_coefficients, support_table};
+    use hydrorotor::system::controller::{Controller, Frozen};
+    use hydrorotor::system::support::{support_coefficients_with, support_table};
     // The frequencies first: a bad --freqs-hz fails before anything is computed or written.
     let freqs = super::common::parse_speeds(
         "--freqs-hz",
@@ -309,7 +317,22 @@ pub fn support(a: SupportArgs) -> anyhow::Result<()> {
         hydrorotor::error::require_magnitude("--freqs-hz", f, lo, hi)?;
     }
     let act = load_actuator(a.actuator.as_ref())?;
-    let mut gain = load_gain(a.gain.as_ref())?;
+    let ctl = super::system::load_controller(a.gain.as_ref())?;
+    let mut frozen = match (&ctl, a.speed_hz) {
+        (Some(c @ Controller::Scheduled(_)), Some(s)) => {
+            hydrorotor::error::require_non_negative("--speed-hz", s)?;
+            Some(c.frozen_at(s))
+        }
+        (Some(Controller::Scheduled(_)), None) => {
+            return Err(Error::invalid(
+                "--speed-hz",
+                "a gain schedule gives the support at one rotor speed: give --speed-hz",
+            )
+            .into())
+        }
+        (Some(c), _) => Some(c.frozen_at(a.speed_hz.unwrap_or(0.0))),
+        (None, _) => None,
+    };
     if let (Some(t), Some(f), Some(out)) = (&a.target, a.target_hz, &a.gain_out) {
         let bad = || {
             Error::invalid(
@@ -338,23 +361,26 @@ pub fn support(a: SupportArgs) -> anyhow::Result<()> {
             out.display(),
             out.display()
         );
-        gain = Some(sg);
+        frozen = Some(Frozen::Gain(sg.gain));
     }
     for &f in &a.at_hz {
         hydrorotor::error::require_magnitude("--at-hz", f, lo, hi)?;
     }
-    let k = gain.as_ref().map(|g| &g.gain);
-    let coeffs = support_coefficients(&act, k, &freqs)?;
+    let coeffs = support_coefficients_with(&act, frozen.as_ref(), &freqs)?;
     if let Some(p) = &a.plot {
         let passive;
-        let panels = if k.is_some() {
-            passive = support_coefficients(&act, None, &freqs)?;
+        let panels = if frozen.is_some() {
+            passive = support_coefficients_with(&act, None, &freqs)?;
             support_panels(&passive, Some(&coeffs))
         } else {
             support_panels(&coeffs, None)
         };
         let what = match (&a.gain, &a.gain_out, &a.target) {
-            (Some(g), _, _) => format!("with the gain {}", g.display()),
+            (Some(g), _, _) => format!(
+                "with the {} {}",
+                ctl.as_ref().map(|c| c.describe()).unwrap_or_default(),
+                g.display()
+            ),
             (None, Some(g), Some(t)) => format!("with the gain {} synthesised for k,c = {t}", g.display()),
             _ => "passive".into(),
         };
@@ -380,9 +406,13 @@ pub fn support(a: SupportArgs) -> anyhow::Result<()> {
             p.display()
         );
     }
-    print_support_reading(&act, k, &a.at_hz, "the --at-hz frequencies")?;
+    print_support_reading(&act, frozen.as_ref(), &a.at_hz, "the --at-hz frequencies")?;
     // Signs a rotordynamicist checks first: where the support pushes along with the motion.
-    let z0 = hydrorotor::system::support::dynamic_stiffness(&act, k, num_complex::Complex64::new(0.0, 0.0))?;
+    let z0 = hydrorotor::system::support::dynamic_stiffness_with(
+        &act,
+        frozen.as_ref(),
+        num_complex::Complex64::new(0.0, 0.0),
+    )?;
     if z0[0][0].re < 0.0 {
         eprintln!(
             "note: static support stiffness Z(0) = {:.4e} N/m < 0 — the rotor must be held by its other bearings",
@@ -412,22 +442,27 @@ pub fn support(a: SupportArgs) -> anyhow::Result<()> {
 /// `freqs_hz` (described by `what`), and the pressure feedback read as a throttle (paper §3.1.5).
 pub(super) fn print_support_reading(
     act: &ActuatorParams,
-    gain: Option<&faer::Mat<f64>>,
+    controller: Option<&hydrorotor::system::controller::Frozen>,
     freqs_hz: &[f64],
     what: &str,
 ) -> Result<()> {
-    use hydrorotor::system::support::{support_coefficients, throttle_reading};
+    use hydrorotor::system::controller::Frozen;
+    use hydrorotor::system::support::{support_coefficients_with, throttle_reading};
     if freqs_hz.is_empty() {
         return Ok(());
     }
-    let passive = support_coefficients(act, None, freqs_hz)?;
-    let controlled = gain
-        .map(|k| support_coefficients(act, Some(k), freqs_hz))
+    let passive = support_coefficients_with(act, None, freqs_hz)?;
+    let controlled = controller
+        .map(|k| support_coefficients_with(act, Some(k), freqs_hz))
         .transpose()?;
+    let gain = match controller {
+        Some(Frozen::Gain(k)) => Some(k),
+        _ => None,
+    };
     eprintln!(
         "actuator support at {what}, x axis (F = −(k + iωc)·x_L){}:",
-        if gain.is_some() {
-            ", passive → with the gain"
+        if controller.is_some() {
+            ", passive → with the controller"
         } else {
             ""
         }

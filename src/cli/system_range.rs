@@ -8,7 +8,6 @@ use hydrorotor::system::control::{GainStructure, StaticGain};
 use hydrorotor::system::coupled::{node_outputs, CoupledSystem, Measured};
 use hydrorotor::system::margins::{loop_margins, MarginGrid};
 use hydrorotor::system::range::{design_over_speeds, Feedback, RangeDesign, RangeOptions};
-use hydrorotor::system::response::stability_sweep;
 use hydrorotor::verdict::{Bound, Check, Verdict};
 use hydrorotor::Result;
 use rayon::prelude::*;
@@ -63,6 +62,17 @@ pub(super) fn design(a: &DesignArgs, check_speeds: &[f64]) -> anyhow::Result<()>
         anyhow::bail!("--disk-margin-min/--voltage-limit-v/--margin-speeds: {e}");
     }
     let start = load_gain(a.start.as_ref())?;
+    if !a.schedule_points_hz.is_empty() {
+        return schedule(
+            a,
+            &ex,
+            &act,
+            &pairs,
+            &opts,
+            start.as_ref().map(|g| &g.gain),
+            check_speeds,
+        );
+    }
     let pb = progress((3 * opts.max_iterations) as u64, "range design");
     let d = design_over_speeds(
         &ex.rotor,
@@ -132,7 +142,8 @@ fn verify(
         .iter()
         .copied()
         .fold((f64::NAN, f64::INFINITY), |b, p| if p.1 < b.1 { p } else { b });
-    let sweep = stability_sweep(rotor, act, Some(&g.gain), speeds)?;
+    let ev = hydrorotor::system::response::eigenvalue_sweep(rotor, act, Some(&g.gain), speeds)?;
+    let sweep = hydrorotor::system::response::stability_points(speeds, &ev);
     let least = hydrorotor::system::verdict::least_stable(&sweep);
     let (re_hz, max_re) = least
         .map(|p| (p.speed_hz, p.max_re_per_s))
@@ -146,6 +157,12 @@ fn verify(
         0.0,
         format!("the least stable closed-loop eigenvalue over {lo}–{hi} Hz ({} speeds), at {re_hz} Hz; ≥ 0: unstable there", speeds.len()),
     ));
+    if let Some(c) = hydrorotor::system::verdict::damping_check(
+        super::system::least_damped_in_band(speeds, &ev),
+        super::system::top_speed(speeds),
+    ) {
+        v.push(c);
+    }
     v.push(Check::new(
         "min MIMO disk margin over the check speeds",
         worst.1,
@@ -172,11 +189,154 @@ fn verify(
             "the closed-loop unbalance peak over the design speeds relative to the open loop's; above 1 the controller makes this output worse",
         ));
     }
-    if !v.checks[1].pass {
+    if v.checks
+        .iter()
+        .any(|c| c.name.starts_with("min MIMO disk margin") && !c.pass)
+    {
         v.hints.push(hydrorotor::verdict::Hint::about(
             "margin_speeds",
             "constrain the disk margin at more design speeds (--margin-speeds)",
         ));
     }
     Ok(v)
+}
+
+/// `system design --speeds-hz … --schedule-points-hz P1,P2,…`: a gain schedule
+/// ([`hydrorotor::system::schedule::design_schedule`]), verified at every check speed between
+/// the points with the interpolated gain (frozen-speed eigenvalues, adaptive MIMO disk margin,
+/// unbalance peaks against the open loop).
+fn schedule(
+    a: &DesignArgs,
+    ex: &hydrorotor::system::example::ExampleRotor,
+    act: &hydrorotor::actuator::ActuatorParams,
+    pairs: &[hydrorotor::system::OutputRow],
+    opts: &RangeOptions,
+    start: Option<&faer::Mat<f64>>,
+    check_speeds: &[f64],
+) -> anyhow::Result<()> {
+    use hydrorotor::system::controller::Controller;
+    use hydrorotor::system::response::{ellipse_major, unbalance_response_with};
+    use hydrorotor::system::schedule::{check_schedule, design_schedule};
+    if let Some(p) = &a.out {
+        super::common::out_format("--out", p, &[super::common::OutFormat::Toml])?;
+    }
+    let points = &a.schedule_points_hz;
+    // Without --start, the constant gain over all speeds starts the first point (continuation).
+    let constant;
+    let start = match start {
+        Some(k) => Some(k),
+        None => {
+            let pb = progress((3 * opts.max_iterations) as u64, "constant gain (start)");
+            constant = design_over_speeds(&ex.rotor, act, pairs, opts, None, &pb)?.gain;
+            pb.finish_and_clear();
+            Some(&constant)
+        }
+    };
+    let pb = progress((3 * opts.max_iterations * points.len()) as u64, "schedule design");
+    let s = design_schedule(&ex.rotor, act, pairs, points, opts, start, &pb)?;
+    pb.finish();
+    let ctl = Controller::schedule(s.clone())?;
+    let pb = progress(check_speeds.len() as u64, "verifying the schedule");
+    let checks = check_schedule(&ex.rotor, act, &s, check_speeds)?;
+    pb.finish_and_clear();
+    let nop = hydrorotor::progress::NoProgress;
+    let open = unbalance_response_with(&ex.rotor, act, None, pairs, check_speeds, &nop)?;
+    let closed = unbalance_response_with(&ex.rotor, act, Some(&ctl), pairs, check_speeds, &nop)?;
+    let ev = hydrorotor::system::response::eigenvalue_sweep_with(&ex.rotor, act, Some(&ctl), check_speeds)?;
+    let (lo, hi) = (check_speeds[0], check_speeds[check_speeds.len() - 1]);
+    let mut v = Verdict::new("system schedule design");
+    let worst_re = checks.iter().fold((f64::NAN, f64::NEG_INFINITY), |b, c| {
+        if c.max_re_per_s > b.1 {
+            (c.speed_hz, c.max_re_per_s)
+        } else {
+            b
+        }
+    });
+    v.push(Check::new(
+        "closed-loop max Re λ over the check speeds (1/s)",
+        worst_re.1,
+        Bound::AtMost,
+        0.0,
+        format!(
+            "the interpolated gain frozen at each of {} speeds over {lo}–{hi} Hz, least stable at {} Hz",
+            check_speeds.len(),
+            worst_re.0
+        ),
+    ));
+    if let Some(c) = hydrorotor::system::verdict::damping_check(
+        super::system::least_damped_in_band(check_speeds, &ev),
+        super::system::top_speed(check_speeds),
+    ) {
+        v.push(c);
+    }
+    let worst_dm = checks.iter().fold((f64::NAN, f64::INFINITY), |b, c| {
+        if c.disk_margin < b.1 {
+            (c.speed_hz, c.disk_margin)
+        } else {
+            b
+        }
+    });
+    v.push(Check::new(
+        "min MIMO disk margin over the check speeds",
+        worst_dm.1,
+        Bound::AtLeast,
+        opts.disk_margin_floor,
+        format!(
+            "adaptive frequency grid, the interpolated gain at each check speed; smallest at {} Hz",
+            worst_dm.0
+        ),
+    ));
+    let vmax = closed
+        .voltage
+        .iter()
+        .map(|u| u[0].norm().max(u[1].norm()))
+        .fold(0.0, f64::max);
+    v.push(Check::new(
+        "max steady |U_V| over the check speeds (V)",
+        vmax,
+        Bound::AtMost,
+        opts.voltage_limit_v * (1.0 + 1e-6),
+        "the largest valve voltage of the steady unbalance response with the interpolated gain",
+    ));
+    // Output pairs: the node's (x, y), (α, β) (outputs 6…), then the bearing (x_L, y_L).
+    let mut pair_idx: Vec<(String, usize, usize)> = (0..pairs.len() / 2)
+        .map(|k| {
+            (
+                format!("{}/{}", pairs[2 * k].name, pairs[2 * k + 1].name),
+                6 + 2 * k,
+                7 + 2 * k,
+            )
+        })
+        .collect();
+    pair_idx.push(("x_L/y_L".into(), 0, 1));
+    for (name, ix, iy) in pair_idx {
+        let peak = |r: &hydrorotor::system::response::UnbalanceResponse| {
+            r.outputs
+                .iter()
+                .map(|o| ellipse_major(o[ix], o[iy]))
+                .fold(0.0, f64::max)
+        };
+        let ratio = peak(&closed) / peak(&open);
+        eprintln!(
+            "{name}: closed-loop peak {:.1} % of the open loop's (−{:.1} %)",
+            100.0 * ratio,
+            100.0 * (1.0 - ratio)
+        );
+        v.push(Check::new(
+            &format!("{name} peak, closed / open loop"),
+            ratio,
+            Bound::AtMost,
+            1.0,
+            "the closed-loop unbalance peak over the check speeds relative to the open loop's",
+        ));
+    }
+    super::common::finish_verdict(v, a.verdict.as_deref())?;
+    let file = ctl
+        .to_schedule_file()
+        .ok_or_else(|| anyhow::anyhow!("internal: not a schedule"))?;
+    super::common::write_or_stdout(a.out.as_deref(), &hydrorotor::io::to_toml_string(&file)?)?;
+    if let Some(p) = &a.out {
+        eprintln!("wrote the {} to {}", ctl.describe(), p.display());
+    }
+    Ok(())
 }

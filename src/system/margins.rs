@@ -14,6 +14,7 @@
 //! at one channel, the loop with only the other channel closed): [`LoopMargins`] reports the
 //! closed-loop spectral abscissa beside them.
 
+use super::controller::{closed_loop_parts, Controller, Frozen};
 use super::coupled::{check_gain_shape, CoupledSystem, Measured};
 use crate::actuator::ActuatorParams;
 use crate::error::{Error, Result};
@@ -52,6 +53,21 @@ pub fn loop_transfer(
     crate::error::require_non_negative("rotor speed (Hz)", speed_hz)?;
     let cs = CoupledSystem::new(rotor, actuator, crate::units::Hz(speed_hz), &[])?;
     loop_of(&cs, gain)
+}
+
+/// [`loop_transfer`] with any controller frozen at `speed_hz` ([`loop_margins_with`]).
+pub fn loop_transfer_with(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    controller: &Controller,
+    speed_hz: f64,
+) -> Result<StateSpace> {
+    crate::error::require_non_negative("rotor speed (Hz)", speed_hz)?;
+    let cs = CoupledSystem::new(rotor, actuator, crate::units::Hz(speed_hz), &[])?;
+    match controller.frozen_at(speed_hz) {
+        Frozen::Gain(k) => loop_of(&cs, &k),
+        Frozen::Dynamic(d) => d.loop_transfer(&cs),
+    }
 }
 
 /// `L = K C_y (sI − A)⁻¹ B` of an assembled coupled system.
@@ -112,16 +128,41 @@ pub fn loop_margins(
     speed_hz: f64,
     grid: &MarginGrid,
 ) -> Result<LoopMargins> {
+    check_gain_shape(gain)?;
+    loop_margins_frozen(rotor, actuator, &Frozen::Gain(gain.clone()), speed_hz, grid)
+}
+
+/// [`loop_margins`] with any controller frozen at `speed_hz` ([`super::controller`]): for a
+/// dynamic controller `G_c`, `L = −G_c C_y (sI − A)⁻¹ B` over the state `[z; x_c]`.
+pub fn loop_margins_with(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    controller: &Controller,
+    speed_hz: f64,
+    grid: &MarginGrid,
+) -> Result<LoopMargins> {
+    loop_margins_frozen(rotor, actuator, &controller.frozen_at(speed_hz), speed_hz, grid)
+}
+
+fn loop_margins_frozen(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    frozen: &Frozen,
+    speed_hz: f64,
+    grid: &MarginGrid,
+) -> Result<LoopMargins> {
     for (field, f) in [
         ("lowest margin frequency (Hz)", grid.lo_hz),
         ("highest margin frequency (Hz)", grid.hi_hz),
     ] {
         crate::error::require_magnitude(field, f, 1e-9, 1e12)?;
     }
-    check_gain_shape(gain)?;
     crate::error::require_non_negative("rotor speed (Hz)", speed_hz)?;
     let cs = CoupledSystem::new(rotor, actuator, crate::units::Hz(speed_hz), &[])?;
-    let sys = loop_of(&cs, gain)?;
+    let sys = match frozen {
+        Frozen::Gain(k) => loop_of(&cs, k)?,
+        Frozen::Dynamic(d) => d.loop_transfer(&cs)?,
+    };
     let ev = FreqResponseEvaluator::new(&sys);
     let batch = |fs: &[f64]| -> Result<Vec<[[Complex64; 2]; 2]>> {
         let fr = ev.eval_hz(fs)?;
@@ -156,7 +197,7 @@ pub fn loop_margins(
         ));
     }
     let peak = refined_max(&freqs_hz, &half, &|f| Ok(input_sensitivity_half(eval(f)?)))?;
-    let ev_cl = super::response::balanced_eigenvalues(&cs.closed_loop_a(gain)?)?;
+    let ev_cl = super::response::balanced_eigenvalues(&closed_loop_parts(&cs, Some(frozen))?.0)?;
     let max_re = ev_cl.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
     let [x, y]: [SisoMargins; 2] = channels
         .try_into()

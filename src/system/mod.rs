@@ -2,6 +2,8 @@
 //! controllers, unbalance response and run-up.
 //!
 //! - [`coupled`]: state space of eq. 25–29 for any [`crate::rotor::RotorModel`].
+//! - [`controller`]: any controller (static gain, gain schedule, dynamic) from one file, frozen
+//!   at a speed for the closed-loop analyses.
 //! - [`example`]: the default rotor of Fig. 9 (full and two-mode).
 //! - [`margins`]: gain, phase and disk margins of the control loop at the valve inputs.
 //! - [`support`]: the actuator as a frequency-dependent bearing, k(ω) and c(ω), passive or
@@ -10,6 +12,7 @@
 //!   damping kept, stability) with hints.
 
 pub mod control;
+pub mod controller;
 pub mod coupled;
 pub mod dynamic;
 pub mod example;

@@ -11,6 +11,7 @@
 //! semi-axis `|X + iY|/2 + |X − iY|/2` ([`ellipse_major`]); the same for the tilt (α, β) gives the
 //! nutation angle.
 
+use super::controller::{closed_loop_parts, Controller};
 use super::coupled::{CoupledSystem, Measured, OutputRow};
 use crate::actuator::ActuatorParams;
 use crate::error::{Error, Result};
@@ -133,10 +134,22 @@ pub fn unbalance_response(
     speeds_hz: &[f64],
     progress: &dyn Progress,
 ) -> Result<UnbalanceResponse> {
+    let c = gain.map(|k| Controller::gain(k.clone())).transpose()?;
+    unbalance_response_with(rotor, actuator, c.as_ref(), extra, speeds_hz, progress)
+}
+
+/// [`unbalance_response`] with any controller ([`super::controller`]): at each speed the loop is
+/// closed by the controller frozen at that speed (a schedule's interpolated gain, a dynamic
+/// controller's state joining the system's); `None` is the open loop.
+pub fn unbalance_response_with(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    controller: Option<&Controller>,
+    extra: &[OutputRow],
+    speeds_hz: &[f64],
+    progress: &dyn Progress,
+) -> Result<UnbalanceResponse> {
     super::coupled::check_compatible(rotor, actuator, extra)?;
-    if let Some(k) = gain {
-        super::coupled::check_gain_shape(k)?;
-    }
     if let Some(s) = speeds_hz.iter().find(|s| !s.is_finite() || **s < 0.0) {
         return Err(Error::invalid(
             "rotor speed",
@@ -152,13 +165,15 @@ pub fn unbalance_response(
         .map(|&s_hz| {
             let omega = TAU * s_hz;
             let cs = CoupledSystem::new(rotor, actuator, crate::units::RadPerS(omega), extra)?;
-            let a = match gain {
-                Some(k) => cs.closed_loop_a(k)?,
-                None => cs.plant.a.clone(),
-            };
-            // Input columns: B_f Re(u) Ω², B_f Im(u) Ω²; outputs: all outputs then q.
-            let n = cs.layout.n();
-            let b = Mat::from_fn(n, 2, |i, j| {
+            let frozen = controller.map(|c| c.frozen_at(s_hz));
+            let (a, u_rows) = closed_loop_parts(&cs, frozen.as_ref())?;
+            // Input columns: B_f Re(u) Ω², B_f Im(u) Ω² (zero on a controller's state);
+            // outputs: all outputs, then q, then the valve voltages.
+            let (n, nt) = (cs.layout.n(), a.nrows());
+            let b = Mat::from_fn(nt, 2, |i, j| {
+                if i >= n {
+                    return 0.0;
+                }
                 let mut acc = 0.0;
                 for c in 0..f {
                     let uc = if j == 0 { u[c].re } else { u[c].im };
@@ -167,13 +182,21 @@ pub fn unbalance_response(
                 acc * omega * omega
             });
             let p = cs.plant.n_outputs();
-            let c = Mat::from_fn(p + f, n, |i, j| {
+            let c = Mat::from_fn(p + f + 2, nt, |i, j| {
                 if i < p {
-                    cs.plant.c[(i, j)]
-                } else if j == i - p {
-                    1.0
+                    if j < n {
+                        cs.plant.c[(i, j)]
+                    } else {
+                        0.0
+                    }
+                } else if i < p + f {
+                    if j == i - p {
+                        1.0
+                    } else {
+                        0.0
+                    }
                 } else {
-                    0.0
+                    u_rows[(i - p - f, j)]
                 }
             });
             let g = balanced_response_par(&a, &b, &c, omega, faer::Par::Seq).map_err(|_| {
@@ -183,16 +206,10 @@ pub fn unbalance_response(
                 )
             })?;
             let i = Complex64::new(0.0, 1.0);
-            let amp: Vec<Complex64> = (0..p + f).map(|r| g[(r, 0)] + i * g[(r, 1)]).collect();
-            let y = &amp[..p];
-            let mut volt = [Complex64::new(0.0, 0.0); 2];
-            if let Some(k) = gain {
-                for (r, v) in volt.iter_mut().enumerate() {
-                    *v = -(0..Measured::COUNT).map(|c| y[c] * k[(r, c)]).sum::<Complex64>();
-                }
-            }
+            let amp: Vec<Complex64> = (0..p + f + 2).map(|r| g[(r, 0)] + i * g[(r, 1)]).collect();
+            let volt = [amp[p + f], amp[p + f + 1]];
             progress.inc(1);
-            Ok((amp[..p].to_vec(), amp[p..].to_vec(), volt))
+            Ok((amp[..p].to_vec(), amp[p..p + f].to_vec(), volt))
         })
         .collect();
     let mut outputs = Vec::with_capacity(speeds_hz.len());
@@ -257,21 +274,43 @@ pub fn eigenvalues(
     gain: Option<&Mat<f64>>,
     speed_hz: f64,
 ) -> Result<Vec<Complex64>> {
-    eigenvalues_par(rotor, actuator, gain, speed_hz, faer::get_global_parallelism())
+    let c = gain.map(|k| Controller::gain(k.clone())).transpose()?;
+    eigenvalues_par(
+        rotor,
+        actuator,
+        c.as_ref(),
+        speed_hz,
+        faer::get_global_parallelism(),
+    )
+}
+
+/// [`eigenvalues`] with any controller frozen at `speed_hz` ([`super::controller`]); a dynamic
+/// controller's states add their eigenvalues.
+pub fn eigenvalues_with(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    controller: Option<&Controller>,
+    speed_hz: f64,
+) -> Result<Vec<Complex64>> {
+    eigenvalues_par(
+        rotor,
+        actuator,
+        controller,
+        speed_hz,
+        faer::get_global_parallelism(),
+    )
 }
 
 fn eigenvalues_par(
     rotor: &RotorModel,
     actuator: &ActuatorParams,
-    gain: Option<&Mat<f64>>,
+    controller: Option<&Controller>,
     speed_hz: f64,
     par: faer::Par,
 ) -> Result<Vec<Complex64>> {
     let cs = CoupledSystem::new(rotor, actuator, crate::units::Hz(speed_hz), &[])?;
-    let a = match gain {
-        Some(k) => cs.closed_loop_a(k)?,
-        None => cs.plant.a.clone(),
-    };
+    let frozen = controller.map(|c| c.frozen_at(speed_hz));
+    let (a, _) = closed_loop_parts(&cs, frozen.as_ref())?;
     let n = a.nrows();
     StateSpace::new(a, Mat::zeros(n, 0), Mat::zeros(0, n), Mat::zeros(0, 0))?.poles_par(par)
 }
@@ -291,10 +330,21 @@ pub fn eigenvalue_sweep(
     gain: Option<&Mat<f64>>,
     speeds_hz: &[f64],
 ) -> Result<Vec<Vec<Complex64>>> {
+    let c = gain.map(|k| Controller::gain(k.clone())).transpose()?;
+    eigenvalue_sweep_with(rotor, actuator, c.as_ref(), speeds_hz)
+}
+
+/// [`eigenvalue_sweep`] with any controller, frozen at each speed ([`super::controller`]).
+pub fn eigenvalue_sweep_with(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    controller: Option<&Controller>,
+    speeds_hz: &[f64],
+) -> Result<Vec<Vec<Complex64>>> {
     // Speeds in parallel; each speed's eigenvalues sequential (no nested parallelism).
     speeds_hz
         .par_iter()
-        .map(|&s| eigenvalues_par(rotor, actuator, gain, s, faer::Par::Seq))
+        .map(|&s| eigenvalues_par(rotor, actuator, controller, s, faer::Par::Seq))
         .collect()
 }
 
@@ -329,6 +379,41 @@ pub fn stability_points(speeds_hz: &[f64], sweep: &[Vec<Complex64>]) -> Vec<Stab
             min_damping_ratio: ev.iter().map(|&l| damping_ratio(l)).fold(f64::INFINITY, f64::min),
         })
         .collect()
+}
+
+/// The least damped mode of an eigenvalue sweep within a frequency band.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LeastDamped {
+    /// Rotor speed, Hz.
+    pub speed_hz: f64,
+    /// Damped frequency |Im λ|/2π of the mode, Hz.
+    pub freq_hz: f64,
+    /// Its damping ratio −Re λ/|λ|.
+    pub damping_ratio: f64,
+}
+
+/// The smallest damping ratio among the eigenvalues of `sweep` (one list per speed of
+/// `speeds_hz`) whose damped frequency is at most `fmax_hz`: the modes a run through those
+/// speeds can excite. `None` when no eigenvalue lies in the band.
+pub fn least_damped_below(speeds_hz: &[f64], sweep: &[Vec<Complex64>], fmax_hz: f64) -> Option<LeastDamped> {
+    let mut best: Option<LeastDamped> = None;
+    for (&s, ev) in speeds_hz.iter().zip(sweep) {
+        for &l in ev {
+            let f = l.im.abs() / TAU;
+            if f > fmax_hz {
+                continue;
+            }
+            let z = damping_ratio(l);
+            if best.is_none_or(|b| z < b.damping_ratio) {
+                best = Some(LeastDamped {
+                    speed_hz: s,
+                    freq_hz: f,
+                    damping_ratio: z,
+                });
+            }
+        }
+    }
+    best
 }
 
 /// The eigenvalue sweep as CSV rows `speed_hz, freq_hz, damping_ratio, re_per_s`, one row per

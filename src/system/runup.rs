@@ -18,7 +18,9 @@
 //! Jacobian–vector product A_cl(Ω) v supplied. The envelope of the runner orbit radius per
 //! revolution is compared with the steady response major semi-axis at the same speed.
 
+use super::controller::Controller;
 use super::coupled::{CoupledSystem, Measured, OutputRow};
+use super::dynamic::DynamicController;
 use super::response::{ellipse_major, unbalance_response};
 use crate::actuator::nonlinear::{NonlinearActuator, NonlinearParams};
 use crate::actuator::ActuatorParams;
@@ -205,6 +207,10 @@ struct RunUpOde {
     /// Gain schedule `(points Hz, gains)`, interpolated at the current speed; one point for a
     /// constant gain.
     gain: Option<(Vec<f64>, Vec<Mat<f64>>)>,
+    /// A dynamic controller, whose state follows the plant's in the ODE state.
+    dynamic: Option<DynamicController>,
+    /// Plant states (the coupled z of eq. 25).
+    n_plant: usize,
     b_force: Mat<f64>,
     unbalance: Vec<Complex64>,
     spec: RunUpSpec,
@@ -242,34 +248,66 @@ impl RunUpOde {
             .map(|(p, g)| crate::lti::c_code::interpolate_schedule(p, g, omega / TAU))
     }
 
-    fn voltage(&self, omega: f64, x: &[f64]) -> [f64; 2] {
+    /// The measured outputs y = C_y z of the state `[z; x_c]`.
+    fn measured(&self, x: &[f64]) -> [f64; Measured::COUNT] {
+        let mut y = [0.0; Measured::COUNT];
+        for (m, ym) in y.iter_mut().enumerate() {
+            *ym = (0..self.n_plant).map(|c| self.cy[(m, c)] * x[c]).sum();
+        }
+        y
+    }
+
+    /// The unsaturated controller output at speed Ω for the state `[z; x_c]` (zero in open loop).
+    fn command(&self, omega: f64, x: &[f64]) -> [f64; 2] {
         let mut u = [0.0; 2];
+        let y = self.measured(x);
         if let Some(k) = &self.gain_at(omega) {
             for (r, ur) in u.iter_mut().enumerate() {
-                let mut acc = 0.0;
-                for m in 0..Measured::COUNT {
-                    let y: f64 = (0..x.len()).map(|c| self.cy[(m, c)] * x[c]).sum();
-                    acc -= k[(r, m)] * y;
-                }
-                *ur = match self.clip_v {
-                    Some(l) => acc.clamp(-l, l),
-                    None => acc,
-                };
+                *ur = -(0..Measured::COUNT).map(|m| k[(r, m)] * y[m]).sum::<f64>();
+            }
+        } else if let Some(d) = &self.dynamic {
+            let xc = &x[self.n_plant..];
+            for (r, ur) in u.iter_mut().enumerate() {
+                *ur = (0..xc.len()).map(|j| d.sys.c[(r, j)] * xc[j]).sum::<f64>()
+                    + (0..Measured::COUNT).map(|m| d.sys.d[(r, m)] * y[m]).sum::<f64>();
             }
         }
         u
+    }
+
+    /// The valve voltages: the command clipped at the voltage limit.
+    fn voltage(&self, omega: f64, x: &[f64]) -> [f64; 2] {
+        self.command(omega, x).map(|v| match self.clip_v {
+            Some(l) => v.clamp(-l, l),
+            None => v,
+        })
+    }
+
+    /// `ẋ_c = A_k x_c + B_k y` of a dynamic controller into `out` (controller rows).
+    fn controller_rates(&self, x: &[f64], out: &mut [f64]) {
+        if let Some(d) = &self.dynamic {
+            let y = self.measured(x);
+            let xc = &x[self.n_plant..];
+            for (r, o) in out.iter_mut().enumerate() {
+                *o = (0..xc.len()).map(|j| d.sys.a[(r, j)] * xc[j]).sum::<f64>()
+                    + (0..Measured::COUNT).map(|m| d.sys.b[(r, m)] * y[m]).sum::<f64>();
+            }
+        }
     }
 }
 
 impl OdeSystem for RunUpOde {
     fn dim(&self) -> usize {
-        self.b.nrows()
+        self.n_plant + self.dynamic.as_ref().map_or(0, |d| d.n_states())
     }
 
     fn rhs(&self, t: f64, x: &[f64], dxdt: &mut [f64]) {
         let omega = self.spec.speed_rad_s(t);
-        self.a_at(omega, x, dxdt);
+        let np = self.n_plant;
+        self.controller_rates(x, &mut dxdt[np..]);
         let u = self.voltage(omega, x);
+        let dxdt = &mut dxdt[..np];
+        self.a_at(omega, &x[..np], dxdt);
         let th = self.spec.angle_rad(t);
         let factor =
             Complex64::new(omega * omega, -self.spec.accel_rad_s2()) * Complex64::from_polar(1.0, th);
@@ -285,24 +323,25 @@ impl OdeSystem for RunUpOde {
     fn jac_vec(&self, t: f64, x: &[f64], v: &[f64], out: &mut [f64]) -> bool {
         let _ = x;
         let omega = self.spec.speed_rad_s(t);
-        self.a_at(omega, v, out);
-        if let Some(k) = &self.gain_at(omega) {
-            // −B K C v (the unsaturated loop; exact inside the voltage limit).
-            let y: Vec<f64> = (0..Measured::COUNT)
-                .map(|m| (0..v.len()).map(|c| self.cy[(m, c)] * v[c]).sum())
-                .collect();
-            for r in 0..2 {
-                let ur: f64 = -(0..Measured::COUNT).map(|m| k[(r, m)] * y[m]).sum::<f64>();
-                for (i, o) in out.iter_mut().enumerate() {
-                    *o += self.b[(i, r)] * ur;
-                }
+        let np = self.n_plant;
+        // The controller is linear: its rows and the command are those of v (the unsaturated
+        // loop; exact inside the voltage limit).
+        self.controller_rates(v, &mut out[np..]);
+        let u = self.command(omega, v);
+        let out = &mut out[..np];
+        self.a_at(omega, &v[..np], out);
+        for (r, ur) in u.iter().enumerate() {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o += self.b[(i, r)] * ur;
             }
         }
         true
     }
 
     fn state_names(&self) -> Vec<String> {
-        self.names.clone()
+        let mut n = self.names.clone();
+        n.extend((0..self.dim() - self.n_plant).map(|i| format!("xc{i}")));
+        n
     }
 }
 
@@ -329,7 +368,9 @@ impl OdeSystem for NonlinearRunUpOde<'_> {
             // Spool position in volts: Q_V = K_v y (eq. 1).
             let y_v = z[layout.q_v() + axis] / k_v;
             // Bearing velocity ẋ_L / ẏ_L: measured outputs 2 and 3.
-            let v: f64 = (0..n).map(|c| self.lin.cy[(2 + axis, c)] * z[c]).sum();
+            let v: f64 = (0..self.lin.n_plant)
+                .map(|c| self.lin.cy[(2 + axis, c)] * z[c])
+                .sum();
             let dp = z[layout.dp() + axis];
             let (pa, pb) = (0.5 * (p_sum[axis] + dp), 0.5 * (p_sum[axis] - dp));
             let (dpa, dpb, _) = self.chambers.chamber_rates(pa, pb, y_v, v);
@@ -429,11 +470,35 @@ pub fn run_up_streaming_scheduled(
     sink: &mut dyn FnMut(&RunUpSample) -> Result<()>,
 ) -> Result<RunUpSummary> {
     spec.validate()?;
-    if let Some(s) = schedule {
-        for k in &s.gains {
+    let c = schedule.map(|s| Controller::schedule(s.clone())).transpose()?;
+    run_up_streaming_with(rotor, actuator, c.as_ref(), extra, spec, progress, sink)
+}
+
+/// [`run_up_streaming`] with any controller ([`super::controller`]): a static gain, a schedule
+/// (gain interpolated at the current speed) or a dynamic controller, whose state is integrated
+/// with the plant's (`ẋ_c = A_k x_c + B_k y`, `u = sat(C_k x_c + D_k y)`, x_c(0) = 0).
+pub fn run_up_streaming_with(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    controller: Option<&Controller>,
+    extra: &[OutputRow],
+    spec: &RunUpSpec,
+    progress: &dyn Progress,
+    sink: &mut dyn FnMut(&RunUpSample) -> Result<()>,
+) -> Result<RunUpSummary> {
+    spec.validate()?;
+    let (gain, dynamic) = match controller {
+        None => (None, None),
+        Some(Controller::Static(k)) => {
             super::coupled::check_gain_shape(k)?;
+            (Some((vec![0.0], vec![k.clone()])), None)
         }
-    }
+        Some(Controller::Scheduled(s)) => {
+            super::controller::check_schedule(s)?;
+            (Some((s.speeds_hz.clone(), s.gains.clone())), None)
+        }
+        Some(Controller::Dynamic(d)) => (None, Some(d.as_ref().clone())),
+    };
     let (lo, hi) = (spec.start_hz.min(spec.end_hz), spec.start_hz.max(spec.end_hz));
     let n_grid = spec.grid_len();
     // The A(Ω) table: one dense n × n matrix per grid speed (n = 2f + 6 coupled states).
@@ -466,7 +531,9 @@ pub fn run_up_streaming_scheduled(
         a_open,
         b: first.plant.b.clone(),
         cy: first.plant.c.subrows(0, Measured::COUNT).to_owned(),
-        gain: schedule.map(|s| (s.speeds_hz.clone(), s.gains.clone())),
+        gain,
+        dynamic,
+        n_plant: first.layout.n(),
         b_force: first.b_force.clone(),
         unbalance: rotor.unbalance().to_vec(),
         spec: spec.clone(),
@@ -480,8 +547,8 @@ pub fn run_up_streaming_scheduled(
     };
     // Absolute tolerances from the steady response at the highest speed (each state's scale).
     let cs_hi = last.as_ref().unwrap_or(first);
-    let k_hi = schedule.map(|s| s.gain_at(hi));
-    let atol: Vec<f64> = state_scales(cs_hi, k_hi.as_ref(), rotor.unbalance())?
+    let frozen_hi = controller.map(|c| c.frozen_at(hi));
+    let atol: Vec<f64> = state_scales(cs_hi, frozen_hi.as_ref(), rotor.unbalance())?
         .iter()
         .map(|s| s * spec.rtol)
         .collect();
@@ -493,6 +560,7 @@ pub fn run_up_streaming_scheduled(
     let duration = spec.duration_s;
     let times = move |i: usize| duration * i as f64 / (n_samples - 1) as f64;
     let c = first.plant.c.clone();
+    let n_ode = ode.dim();
     let output_names = first.plant.output_names.clone();
     let mut y = vec![0.0; c.nrows()];
     let mut count = 0usize;
@@ -506,13 +574,13 @@ pub fn run_up_streaming_scheduled(
             speed_hz: spec.speed_rad_s(t) / TAU,
             outputs: &y,
             output_names: &output_names,
-            voltage: ode.voltage(spec.speed_rad_s(t), &z[..n]),
+            voltage: ode.voltage(spec.speed_rad_s(t), &z[..n_ode]),
         })
     };
     let stats = match &spec.nonlinear {
         None => crate::sim::ode::integrate_streaming(
             &ode,
-            &vec![0.0; n],
+            &vec![0.0; n_ode],
             &times,
             n_samples,
             &opts,
@@ -532,7 +600,7 @@ pub fn run_up_streaming_scheduled(
             };
             crate::sim::ode::integrate_streaming(
                 &ode_nl,
-                &vec![0.0; n + 2],
+                &vec![0.0; n_ode + 2],
                 &times,
                 n_samples,
                 &opts,
@@ -551,26 +619,38 @@ pub fn run_up_streaming_scheduled(
 /// Magnitude of every state in the steady unbalance response at `cs.speed_rad_s`, floored per
 /// block of z (q, Q_V, q̇, Q̇_V, ΔP_V) at 1e-5 of the block's largest: the scales of the absolute
 /// tolerances.
-fn state_scales(cs: &CoupledSystem, gain: Option<&Mat<f64>>, u: &[Complex64]) -> Result<Vec<f64>> {
-    let a = match gain {
-        Some(k) => cs.closed_loop_a(k)?,
-        None => cs.plant.a.clone(),
-    };
-    let (n, f) = (cs.layout.n(), cs.layout.f);
+fn state_scales(
+    cs: &CoupledSystem,
+    controller: Option<&super::controller::Frozen>,
+    u: &[Complex64],
+) -> Result<Vec<f64>> {
+    let (a, _) = super::controller::closed_loop_parts(cs, controller)?;
+    let (n, f, nt) = (cs.layout.n(), cs.layout.f, a.nrows());
     let omega = cs.speed_rad_s;
-    let bu = Mat::from_fn(n, 2, |i, j| {
+    let bu = Mat::from_fn(nt, 2, |i, j| {
+        if i >= n {
+            return 0.0;
+        }
         (0..f)
             .map(|c| cs.b_force[(i, c)] * if j == 0 { u[c].re } else { u[c].im })
             .sum::<f64>()
             * omega
             * omega
     });
-    let g = super::response::balanced_response(&a, &bu, &Mat::<f64>::identity(n, n), omega)?;
-    let mag: Vec<f64> = (0..n)
+    let g = super::response::balanced_response(&a, &bu, &Mat::<f64>::identity(nt, nt), omega)?;
+    let mag: Vec<f64> = (0..nt)
         .map(|i| (g[(i, 0)] + Complex64::new(0.0, 1.0) * g[(i, 1)]).norm())
         .collect();
     let l = cs.layout;
-    let blocks = [(l.q(), f), (l.q_v(), 2), (l.qd(), f), (l.qd_v(), 2), (l.dp(), 2)];
+    // The plant's blocks, then the controller's state as one block.
+    let blocks = [
+        (l.q(), f),
+        (l.q_v(), 2),
+        (l.qd(), f),
+        (l.qd_v(), 2),
+        (l.dp(), 2),
+        (n, nt - n),
+    ];
     let mut out = mag.clone();
     for (start, len) in blocks {
         let m = mag[start..start + len].iter().copied().fold(0.0, f64::max);

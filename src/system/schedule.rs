@@ -35,13 +35,16 @@ impl GainSchedule {
     }
 }
 
-/// Design a schedule with points `points_hz` over the speeds of `opts` (module docs).
+/// Design a schedule with points `points_hz` over the speeds of `opts` (module docs). The first
+/// point's design starts from `start` (e.g. the constant range design over all speeds), each
+/// later point's from the previous point's gain.
 pub fn design_schedule(
     rotor: &RotorModel,
     actuator: &ActuatorParams,
     pair_outputs: &[OutputRow],
     points_hz: &[f64],
     opts: &RangeOptions,
+    start: Option<&Mat<f64>>,
     progress: &dyn Progress,
 ) -> Result<GainSchedule> {
     if points_hz.is_empty()
@@ -83,7 +86,14 @@ pub fn design_schedule(
             margin_speeds: opts.margin_speeds.min(opts.speeds_hz.len()).max(2),
             ..opts.clone()
         };
-        let d = design_over_speeds(rotor, actuator, pair_outputs, &o, gains.last(), progress)?;
+        let d = design_over_speeds(
+            rotor,
+            actuator,
+            pair_outputs,
+            &o,
+            gains.last().or(start),
+            progress,
+        )?;
         gains.push(d.gain);
     }
     Ok(GainSchedule {

@@ -1,5 +1,6 @@
 //! The actuator as the bearing housing feels it: frequency-dependent support stiffness and
-//! damping coefficients, passive or under a static gain (eq. 8, 11, 13 with `u = −K y`).
+//! damping coefficients, passive or under a static gain (eq. 8, 11, 13 with `u = −K y`) or any
+//! frozen controller (a dynamic one as the complex gain `K(s) = −G_c(s)`).
 //!
 //! Per axis the chambers obey (eq. 13) `K* ΔṖ_V + K_pq ΔP_V + A* ẋ_L = Q_V`,
 //! `Q_V = F_valve(s) K_v U_V` and push with `F* = A* ΔP_V − c_L x_L` (eq. 8). Closing
@@ -21,6 +22,7 @@
 //! chamber ports, exactly what "an additional passive throttle between the two output
 //! orifices" would do, and moves `ω_K = K_pq/K*` to `(K_pq + K_v K_p)/K*` ([`throttle_reading`]).
 
+use super::controller::Frozen;
 use super::coupled::{check_gain_shape, Measured};
 use crate::actuator::transfer::{f_valve, ModelKind};
 use crate::actuator::ActuatorParams;
@@ -47,16 +49,20 @@ pub struct SupportCoefficients {
     pub damping_n_s_per_m: [[f64; 2]; 2],
 }
 
-/// The 2×2 blocks of a 2×6 gain: (position, velocity, pressure), columns as [`Measured`].
-fn blocks(gain: &Mat<f64>) -> [[[f64; 2]; 2]; 3] {
-    let mut b = [[[0.0; 2]; 2]; 3];
-    for (k, first) in [Measured::X_L, Measured::VX_L, Measured::DP_X]
+/// The (position, velocity, pressure) 2×2 blocks of a 2×6 gain, complex: a static gain's are
+/// real; a dynamic controller's `K(s) = −G_c(s)` at one s.
+type GainBlocks = [[[Complex64; 2]; 2]; 3];
+
+/// The blocks of a 2×6 gain `k(r, c)`, columns as [`Measured`].
+fn blocks_of(k: impl Fn(usize, usize) -> Complex64) -> GainBlocks {
+    let mut b = [[[Complex64::new(0.0, 0.0); 2]; 2]; 3];
+    for (kk, first) in [Measured::X_L, Measured::VX_L, Measured::DP_X]
         .into_iter()
         .enumerate()
     {
         for r in 0..2 {
             for c in 0..2 {
-                b[k][r][c] = gain[(r, first + c)];
+                b[kk][r][c] = k(r, first + c);
             }
         }
     }
@@ -77,19 +83,49 @@ pub fn dynamic_stiffness(
     z_of(actuator, &gain_blocks(gain)?, s)
 }
 
+/// [`dynamic_stiffness`] with any frozen controller ([`super::controller`]): a dynamic
+/// controller `u = G_c(s) y` acts as the frequency-dependent gain `K(s) = −G_c(s)` in the
+/// same elimination (its transfer evaluated at s).
+pub fn dynamic_stiffness_with(
+    actuator: &ActuatorParams,
+    controller: Option<&Frozen>,
+    s: Complex64,
+) -> Result<Matrix2c> {
+    actuator.validate()?;
+    z_of(actuator, &frozen_blocks(controller, s)?, s)
+}
+
 /// The checked gain's (position, velocity, pressure) blocks; zeros for the passive actuator.
-fn gain_blocks(gain: Option<&Mat<f64>>) -> Result<[[[f64; 2]; 2]; 3]> {
+fn gain_blocks(gain: Option<&Mat<f64>>) -> Result<GainBlocks> {
     match gain {
         Some(g) => {
             check_gain_shape(g)?;
-            Ok(blocks(g))
+            Ok(blocks_of(|r, c| Complex64::new(g[(r, c)], 0.0)))
         }
-        None => Ok([[[0.0; 2]; 2]; 3]),
+        None => Ok(blocks_of(|_, _| Complex64::new(0.0, 0.0))),
+    }
+}
+
+/// The blocks of a frozen controller at s.
+fn frozen_blocks(controller: Option<&Frozen>, s: Complex64) -> Result<GainBlocks> {
+    match controller {
+        None => gain_blocks(None),
+        Some(Frozen::Gain(k)) => gain_blocks(Some(k)),
+        Some(Frozen::Dynamic(d)) => {
+            let g = d.sys.eval_dense(s)?;
+            if (0..2).any(|r| (0..Measured::COUNT).any(|c| !g[(r, c)].is_finite())) {
+                return Err(Error::numerical(
+                    "actuator support",
+                    format!("the controller's transfer is not finite at s = {s} (a controller pole)"),
+                ));
+            }
+            Ok(blocks_of(|r, c| -g[(r, c)]))
+        }
     }
 }
 
 /// Z(s) for a validated actuator and checked gain blocks (the body of [`dynamic_stiffness`]).
-fn z_of(actuator: &ActuatorParams, gain: &[[[f64; 2]; 2]; 3], s: Complex64) -> Result<Matrix2c> {
+fn z_of(actuator: &ActuatorParams, gain: &GainBlocks, s: Complex64) -> Result<Matrix2c> {
     if !s.is_finite() {
         return Err(Error::invalid(
             "actuator support",
@@ -127,14 +163,27 @@ pub fn support_coefficients(
     gain: Option<&Mat<f64>>,
     freqs_hz: &[f64],
 ) -> Result<Vec<SupportCoefficients>> {
+    if let Some(g) = gain {
+        check_gain_shape(g)?;
+    }
+    let frozen = gain.map(|g| Frozen::Gain(g.clone()));
+    support_coefficients_with(actuator, frozen.as_ref(), freqs_hz)
+}
+
+/// [`support_coefficients`] with any frozen controller ([`dynamic_stiffness_with`]).
+pub fn support_coefficients_with(
+    actuator: &ActuatorParams,
+    controller: Option<&Frozen>,
+    freqs_hz: &[f64],
+) -> Result<Vec<SupportCoefficients>> {
     actuator.validate()?;
-    let blocks = gain_blocks(gain)?;
     freqs_hz
         .iter()
         .map(|&f| {
             crate::error::require_magnitude("frequency (Hz)", f, FREQ_RANGE_HZ.0, FREQ_RANGE_HZ.1)?;
             let w = TAU * f;
-            let z = z_of(actuator, &blocks, Complex64::new(0.0, w))?;
+            let s = Complex64::new(0.0, w);
+            let z = z_of(actuator, &frozen_blocks(controller, s)?, s)?;
             if z.iter().flatten().any(|v| !v.is_finite()) {
                 return Err(Error::numerical(
                     "actuator support",

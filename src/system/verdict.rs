@@ -11,10 +11,16 @@
 //! - passive damping kept: the pressure gain adds the leakage K_v·K_p to K_pq (§3.1.5), so
 //!   ω_K = (K_pq + K_v K_p)/K* — a ratio to the passive ω_K below 0.1 means the feedback has
 //!   cancelled the leakage that damps the chambers (the oil damper A*²/K_pq turns into a spring);
-//! - closed-loop stability: max Re λ < 0 over the checked speeds.
+//! - closed-loop stability: max Re λ < 0 over the checked speeds;
+//! - damping floor: every closed-loop mode with damped frequency up to
+//!   [`DAMPING_BAND_FACTOR`] × the top checked speed has ζ ≥ [`MIN_DAMPING_RATIO`] (0.005: a
+//!   resonance amplification 1/(2ζ) of at most 100). A mode just left of the imaginary axis
+//!   (Re λ = −4e-8 1/s) is stable by the letter and undamped in practice; a run through the
+//!   speeds excites it. Modes far above the band (an FE model's 8 kHz bending modes, which no
+//!   run-up reaches) are not judged.
 
 use super::margins::{loop_margins, LoopMargins, MarginGrid};
-use super::response::{stability_sweep, StabilityPoint};
+use super::response::{eigenvalue_sweep, least_damped_below, stability_points, LeastDamped, StabilityPoint};
 use super::support::throttle_reading;
 use crate::actuator::ActuatorParams;
 use crate::error::Result;
@@ -32,6 +38,11 @@ pub const MIN_PHASE_MARGIN_DEG: f64 = 30.0;
 pub const MIN_DISK_MARGIN: f64 = 0.3;
 /// Smallest ω_K with the gain / passive ω_K.
 pub const MIN_OMEGA_K_RATIO: f64 = 0.1;
+/// Smallest damping ratio of the closed-loop modes in the band (amplification 1/(2ζ) ≤ 100).
+pub const MIN_DAMPING_RATIO: f64 = 0.005;
+/// The damping floor applies to modes up to this multiple of the top checked speed (twice the
+/// running speed: synchronous and 2× excitation).
+pub const DAMPING_BAND_FACTOR: f64 = 2.0;
 /// Rotor models with more coordinates than this get the hint to design on a reduced model.
 pub const REDUCE_HINT_DOF: usize = 12;
 
@@ -53,6 +64,8 @@ pub struct DesignEvidence {
     pub worst: Option<StabilityPoint>,
     /// Speeds checked, Hz (first, last).
     pub checked_hz: Option<(f64, f64)>,
+    /// The least damped closed-loop mode up to [`DAMPING_BAND_FACTOR`] × the top checked speed.
+    pub least_damped: Option<LeastDamped>,
     /// Coordinates of the rotor model.
     pub n_dof: usize,
 }
@@ -165,6 +178,9 @@ pub fn design_verdict(e: &DesignEvidence) -> Verdict {
             0.0,
             format!("least stable over {a}–{b} Hz at {} Hz", w.speed_hz),
         ));
+        if let Some(c) = damping_check(e.least_damped, b) {
+            v.push(c);
+        }
     }
     if !v.passed() {
         if e.n_dof > REDUCE_HINT_DOF {
@@ -186,6 +202,26 @@ pub fn design_verdict(e: &DesignEvidence) -> Verdict {
     v
 }
 
+/// The damping-floor check (module docs) on the least damped mode up to
+/// [`DAMPING_BAND_FACTOR`] × `top_speed_hz`; `None` when no mode lies in that band.
+pub fn damping_check(least: Option<LeastDamped>, top_speed_hz: f64) -> Option<Check> {
+    least.map(|l| {
+        Check::new(
+            "closed-loop min damping ratio",
+            l.damping_ratio,
+            Bound::AtLeast,
+            MIN_DAMPING_RATIO,
+            format!(
+                "the least damped mode up to {} Hz ({DAMPING_BAND_FACTOR}× the top checked speed): {:.2} Hz at {} Hz rotor speed (amplification 1/(2ζ) = {:.3e}); below the floor it is practically undamped",
+                DAMPING_BAND_FACTOR * top_speed_hz,
+                l.freq_hz,
+                l.speed_hz,
+                0.5 / l.damping_ratio.max(f64::MIN_POSITIVE)
+            ),
+        )
+    })
+}
+
 /// Compute the evidence for `gain` (margins at `speed_hz`, stability over `check_speeds_hz`)
 /// and judge it.
 pub fn assess_design(
@@ -196,7 +232,9 @@ pub fn assess_design(
     check_speeds_hz: &[f64],
 ) -> Result<(Verdict, DesignEvidence)> {
     let margins = loop_margins(rotor, actuator, &design.gain, speed_hz, &MarginGrid::default())?;
-    let sweep = stability_sweep(rotor, actuator, Some(&design.gain), check_speeds_hz)?;
+    let ev = eigenvalue_sweep(rotor, actuator, Some(&design.gain), check_speeds_hz)?;
+    let sweep = stability_points(check_speeds_hz, &ev);
+    let top = check_speeds_hz.iter().copied().fold(0.0, f64::max);
     let e = DesignEvidence {
         cost: design.cost,
         initial_cost: design.initial_cost,
@@ -208,6 +246,7 @@ pub fn assess_design(
             .first()
             .zip(check_speeds_hz.last())
             .map(|(a, b)| (*a, *b)),
+        least_damped: least_damped_below(check_speeds_hz, &ev, DAMPING_BAND_FACTOR * top),
         n_dof: rotor.n_dof(),
     };
     Ok((design_verdict(&e), e))
