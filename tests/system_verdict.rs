@@ -91,15 +91,18 @@ fn margins_csv_writes_inf_for_an_unbounded_phase_margin() {
     }
 }
 
-/// No false alarm, and the hint's way out works: the same rotor reduced to 6 modes with static
-/// correction designs fine at 50 Hz (every check passes: cost −84 %, GM 8.0 dB, PM 36.7°, disk
-/// 0.64), and that gain checked on the full Friswell model (`system::verdict::assess_design`)
-/// keeps GM ≥ 6 dB, PM ≥ 30°, disk margins ≥ 0.3, ω_K and stability over 1–250 Hz.
+/// The hint's way out works, and the damping floor sees what the other checks do not: the same
+/// rotor reduced to 6 modes with static correction designs well at 50 Hz (cost −84 %, GM 8.0 dB,
+/// PM 36.7°, disk 0.64, stable over 1–250 Hz), but the loop leaves a mode at ~256 Hz with
+/// ζ ≈ 0.002 (resonance amplification ~250) — right at the top of the 1–250 Hz check range, so
+/// the verdict warns and `--strict` refuses. Checked on the full Friswell model
+/// (`system::verdict::assess_design`), the gain keeps GM ≥ 6 dB, PM ≥ 30°, disk margins ≥ 0.3,
+/// ω_K and stability; only the damping floor fails there too.
 #[test]
-fn reduced_model_design_passes_and_holds_on_the_full_model() {
+fn reduced_model_design_passes_every_check_but_the_damping_floor() {
     use hydrorotor::actuator::ActuatorParams;
     use hydrorotor::system::control::StaticGain;
-    use hydrorotor::system::verdict::assess_design;
+    use hydrorotor::system::verdict::{assess_design, MIN_DAMPING_RATIO};
     let dir = std::env::temp_dir().join(format!("hydrorotor-reduceddesign-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let full = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/rotor-friswell-5-9-1.toml");
@@ -120,27 +123,56 @@ fn reduced_model_design_passes_and_holds_on_the_full_model() {
         reduced.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
-    let (code, _, err) = run(&[
-        "--strict",
-        "system",
-        "design",
-        "--rotor",
-        reduced.to_str().unwrap(),
-        "--speed-hz",
-        "50",
-        "--out",
-        gain.to_str().unwrap(),
-        "--verdict",
-        verdict.to_str().unwrap(),
-    ]);
+    let design = |strict: bool| {
+        let mut args = vec![
+            "system",
+            "design",
+            "--rotor",
+            reduced.to_str().unwrap(),
+            "--speed-hz",
+            "50",
+            "--out",
+            gain.to_str().unwrap(),
+            "--verdict",
+            verdict.to_str().unwrap(),
+        ];
+        if strict {
+            args.insert(0, "--strict");
+        }
+        run(&args)
+    };
+    let (code, _, err) = design(true);
+    assert_eq!(code, 3, "{err}");
+    assert!(!gain.exists(), "--strict wrote a refused gain");
+    let (code, _, err) = design(false);
     assert_eq!(code, 0, "{err}");
-    assert!(
-        err.contains("verdict on the system design: all checks pass"),
-        "{err}"
-    );
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&verdict).unwrap()).unwrap();
+    let checks = v["checks"].as_array().unwrap();
+    let failing: Vec<&str> = checks
+        .iter()
+        .filter(|c| !c["pass"].as_bool().unwrap())
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(failing, ["closed-loop min damping ratio"], "{err}");
+    let damping = checks
+        .iter()
+        .find(|c| c["name"] == "closed-loop min damping ratio")
+        .unwrap();
+    let zeta = damping["value"].as_f64().unwrap();
+    assert!(zeta > 0.0 && zeta < MIN_DAMPING_RATIO, "{damping}");
+    assert!(damping["detail"].as_str().unwrap().contains("256."), "{damping}");
     let g = StaticGain::load(&gain).unwrap();
     let rotor = hydrorotor::rotor::load_rotor(std::path::Path::new(full)).unwrap();
     let speeds: Vec<f64> = (0..50).map(|i| 1.0 + 249.0 * i as f64 / 49.0).collect();
-    let (v, _) = assess_design(&rotor, &ActuatorParams::paper_fig6(), &g, 50.0, &speeds).unwrap();
-    assert!(v.passed(), "{}", v.to_text());
+    let (v, e) = assess_design(&rotor, &ActuatorParams::paper_fig6(), &g, 50.0, &speeds).unwrap();
+    let failing: Vec<&str> = v
+        .checks
+        .iter()
+        .filter(|c| !c.pass)
+        .map(|c| c.name.as_str())
+        .collect();
+    println!("full model: {}", v.to_text());
+    assert_eq!(failing, ["closed-loop min damping ratio"], "{}", v.to_text());
+    let l = e.least_damped.unwrap();
+    assert!(l.freq_hz > 200.0 && l.freq_hz < 300.0, "{l:?}");
 }

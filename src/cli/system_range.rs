@@ -108,6 +108,7 @@ pub(super) fn design(a: &DesignArgs, check_speeds: &[f64]) -> anyhow::Result<()>
             &dfs,
         );
     }
+    print_authority_bound(&ex.rotor, &act, &pairs, &speeds, &d, &opts)?;
     let verdict = verify(&ex.rotor, &act, &g, &d, check_speeds, &opts)?;
     super::common::finish_verdict(verdict, a.verdict.as_deref())?;
     super::common::write_or_stdout(a.out.as_deref(), &g.to_toml_string()?)?;
@@ -338,5 +339,62 @@ fn schedule(
     if let Some(p) = &a.out {
         eprintln!("wrote the {} to {}", ctl.describe(), p.display());
     }
+    Ok(())
+}
+
+/// The actuator-authority bound ([`hydrorotor::system::bound`]) beside the design's ratios: how
+/// far any linear controller within the voltage limit could go on the node's output pairs.
+fn print_authority_bound(
+    rotor: &hydrorotor::rotor::RotorModel,
+    act: &hydrorotor::actuator::ActuatorParams,
+    pairs: &[hydrorotor::system::OutputRow],
+    speeds: &[f64],
+    d: &RangeDesign,
+    opts: &RangeOptions,
+) -> Result<()> {
+    let positive: Vec<f64> = speeds.iter().copied().filter(|s| *s > 0.0).collect();
+    if positive.is_empty() || pairs.len() < 2 {
+        return Ok(());
+    }
+    let b = hydrorotor::system::bound::authority_bound(rotor, act, pairs, &positive, opts.voltage_limit_v)?;
+    let design_worst = d
+        .output_names
+        .iter()
+        .zip(&d.peak_ratio)
+        .filter(|(n, _)| b.pairs.contains(n))
+        .map(|(_, r)| *r)
+        .fold(0.0, f64::max);
+    // Each pair alone: what the actuator could do for one output if the others were let go.
+    let alone: Vec<String> = pairs
+        .chunks(2)
+        .map(|pair| -> Result<String> {
+            let one = hydrorotor::system::bound::authority_bound(
+                rotor,
+                act,
+                pair,
+                &positive,
+                opts.voltage_limit_v,
+            )?;
+            Ok(format!(
+                "{} alone ≥ {:.2} %",
+                one.pairs[0],
+                100.0 * one.ratio_lower_bound
+            ))
+        })
+        .collect::<Result<_>>()?;
+    eprintln!(
+        "actuator-authority bound: no linear controller (static, scheduled or dynamic) within ±{} V brings every one of {} below {:.2} % of its open-loop peak (certified lower bound, set at {} Hz); this design's worst of them: {:.2} %{}",
+        opts.voltage_limit_v,
+        b.pairs.join(", "),
+        100.0 * b.ratio_lower_bound,
+        b.at_speed_hz,
+        100.0 * design_worst,
+        if b.ratio_lower_bound > 0.1 {
+            " — a −90 % target on all of them is out of the actuator's reach"
+        } else {
+            " — the actuator's authority does not exclude −90 %: the controller structure and the margin floor limit the design"
+        }
+    );
+    eprintln!("  per output pair: {}", alone.join(", "));
     Ok(())
 }

@@ -11,6 +11,7 @@
 //! - [`verdict`]: the checks after any design (cost change, gain/phase/disk margins, passive
 //!   damping kept, stability) with hints.
 
+pub mod bound;
 pub mod control;
 pub mod controller;
 pub mod coupled;
