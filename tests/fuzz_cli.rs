@@ -219,6 +219,32 @@ fn prepare() -> Inputs {
         "--check-speed-points",
         "2",
     ]);
+    run(&[
+        "system",
+        "design-lqg",
+        "--out",
+        &p("lqg.json"),
+        "--check-speeds-hz",
+        "10:20",
+        "--check-speed-points",
+        "2",
+    ]);
+    run(&[
+        "system",
+        "design",
+        "--speeds-hz",
+        "10:100",
+        "--speed-points",
+        "5",
+        "--schedule-points-hz",
+        "30,80",
+        "--check-speeds-hz",
+        "10:20",
+        "--check-speed-points",
+        "2",
+        "--out",
+        &p("schedule.toml"),
+    ]);
     let mut texts = BTreeMap::new();
     for (key, path) in [
         ("actuator", example("paper-actuator.toml")),
@@ -230,6 +256,8 @@ fn prepare() -> Inputs {
         ("sim_csv", dir.join("sim.csv")),
         ("frf_csv", dir.join("frf.csv")),
         ("gain", dir.join("gain.toml")),
+        ("lqg", dir.join("lqg.json")),
+        ("schedule", dir.join("schedule.toml")),
     ] {
         let mut t = std::fs::read_to_string(&path).unwrap();
         if key == "sim_csv" {
@@ -270,6 +298,17 @@ const TEMPLATES: &[&str] = &[
     "system ss --speed-hz {X:100} --gain {IN:gain} --out {OUT:y.json}",
     "system support --gain {IN:gain} --freqs-hz 1:{X:500} --points {N:5} --out {OUT:y.csv}",
     "system margins --gain {IN:gain} --speed-hz {X:100} --points {N:50}",
+    "system design-lqg --speed-hz {X:100} --noise-ratio {X:0.01} --check-speeds-hz 10:{X:20} --check-speed-points {N:2} --out {OUT:y.json}",
+    "system export --controller {IN:lqg} --sample-rate-hz {X:1000} --out {OUT:y.json}",
+    "system modal --speed-hz {X:100} --controller {IN:lqg} --out {OUT:y.csv}",
+    "system modal --speed-hz {X:100} --controller {IN:schedule} --out {OUT:y.csv}",
+    "system unbalance --controller {IN:schedule} --speeds-hz 1:{X:200} --speed-points {N:5} --node 2 --out {OUT:y.csv}",
+    "system unbalance --controller {IN:lqg} --speeds-hz 1:{X:200} --speed-points {N:5} --node 2 --out {OUT:y.csv}",
+    "system runup --controller {IN:lqg} --from-hz {X:0} --to-hz {X:20} --duration-s {X:0.02} --samples-per-rev {N:8} --actuator-model linear --out {OUT:y.csv}",
+    "system runup --controller {IN:schedule} --from-hz {X:0} --to-hz {X:20} --duration-s {X:0.02} --samples-per-rev {N:8} --out {OUT:y.csv}",
+    "system support --controller {IN:schedule} --speed-hz {X:100} --freqs-hz 1:{X:500} --points {N:5} --out {OUT:y.csv}",
+    "system support --controller {IN:lqg} --freqs-hz 1:{X:500} --points {N:5} --out {OUT:y.csv}",
+    "system margins --controller {IN:lqg} --speed-hz {X:100} --points {N:50}",
 ];
 
 #[derive(Default)]
