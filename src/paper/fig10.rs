@@ -509,6 +509,7 @@ pub fn fig10(p: &ActuatorParams, out_dir: &Path) -> Result<Section> {
         &[("bending", ao1.speed_hz()), ("nutation", po2.speed_hz())],
     )?);
     md.push_str(&margins_reading(&ex, p, k, design_hz)?);
+    md.push_str(&super::fig10_range::range_comparison(&ex, p, k, design_hz)?.0);
     let design = crate::actuator::membrane::MembraneDesign::from_toml_str(
         MEMBRANE_DESIGN,
         "examples/membrane-design.toml",

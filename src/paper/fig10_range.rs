@@ -104,14 +104,14 @@ pub fn range_comparison(
          and the bearing over 2–250 Hz with a disk-margin floor 0.5 and |U_V| ≤ 1 V \
          (`hydrorotor system design --speeds-hz 2:250 --speed-points 125`), started from the \
          paper's gain.\n\n\
-         | controller | A peak reduction | φ peak reduction | min MIMO disk margin | max Re λ | max |U_V| |\n\
+         | controller | A peak reduction | φ peak reduction | min MIMO disk margin | max Re λ | max \\|U_V\\| |\n\
          |---|---|---|---|---|---|\n",
     );
     md.push_str(&row(&format!("paper: one gain designed at {design_hz} Hz"), &paper));
     md.push_str(&row("range design, 2–250 Hz", &range));
     md.push('\n');
     md.push_str(&format!(
-        "Reading: the range design trades the paper gain's {} for a worst case over the whole run; \
+        "Reading: {}; \
          the certified actuator-authority bound (`system::bound`, set at {:.0} Hz) shows that no \
          linear controller — static, scheduled or dynamic — brings A and φ both below {:.1} % of \
          their open-loop peaks with one actuator at the bearing, so a −90 % target on both is out \
@@ -119,12 +119,14 @@ pub fn range_comparison(
          K_p = {:.4e} V/Pa.\n",
         if range.a_ratio.max(range.phi_ratio) < paper.a_ratio.max(paper.phi_ratio) {
             format!(
-                "worst peak ratio {:.1} % for {:.1} %",
+                "over the whole run the range design's worst peak ratio is {:.1} % of the open loop against the paper gain's {:.1} %, at a smaller disk margin ({:.3} against {:.3}, above the floor 0.5)",
+                100.0 * range.a_ratio.max(range.phi_ratio),
                 100.0 * paper.a_ratio.max(paper.phi_ratio),
-                100.0 * range.a_ratio.max(range.phi_ratio)
+                range.disk_margin,
+                paper.disk_margin
             )
         } else {
-            "design point (it does not improve the worst peak ratio here)".to_string()
+            "the range design does not improve on the paper gain's worst peak ratio here".to_string()
         },
         b.at_speed_hz,
         100.0 * b.ratio_lower_bound,

@@ -6,9 +6,12 @@
 //!
 //! - [`fig7`]: Fig. 7, transfer characteristic of the actuator (eq. 16–17).
 //! - [`fig8`]: Fig. 8 (synthetic), noise-excited measurement, H1 estimate and parameter fit (§5.2).
-//! - [`fig10`]: Fig. 10, unbalanced rotor through the critical speeds with and without control.
+//! - [`fig10`]: Fig. 10, unbalanced rotor through the critical speeds with and without control;
+//!   [`fig10_range`] puts the paper's single-speed gain beside a range design and the
+//!   actuator-authority bound.
 
 pub mod fig10;
+pub mod fig10_range;
 pub mod fig7;
 pub mod fig8;
 pub mod html;
