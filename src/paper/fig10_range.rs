@@ -44,7 +44,11 @@ fn measure(
     };
     let disk = margin_speeds_hz
         .par_iter()
-        .map(|&s| Ok(loop_margins(&ex.rotor, p, gain, s, &MarginGrid::default())?.mimo_disk_margin.value))
+        .map(|&s| {
+            Ok(loop_margins(&ex.rotor, p, gain, s, &MarginGrid::default())?
+                .mimo_disk_margin
+                .value)
+        })
         .collect::<Result<Vec<f64>>>()?
         .into_iter()
         .fold(f64::INFINITY, f64::min);
@@ -107,7 +111,10 @@ pub fn range_comparison(
          | controller | A peak reduction | φ peak reduction | min MIMO disk margin | max Re λ | max \\|U_V\\| |\n\
          |---|---|---|---|---|---|\n",
     );
-    md.push_str(&row(&format!("paper: one gain designed at {design_hz} Hz"), &paper));
+    md.push_str(&row(
+        &format!("paper: one gain designed at {design_hz} Hz"),
+        &paper,
+    ));
     md.push_str(&row("range design, 2–250 Hz", &range));
     md.push('\n');
     md.push_str(&format!(
