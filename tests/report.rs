@@ -345,6 +345,64 @@ fn rotor_report_with_actuator_and_gain_has_closed_loop_margins_and_demand() {
 }
 
 #[test]
+fn rotor_report_with_a_dynamic_controller_closes_its_loop() {
+    // An LQG controller file (`system design-lqg`) in place of a gain: the page names it, has
+    // the closed-loop sections, and its margin at the first margin speed is the library's for
+    // the same controller (loop_margins_with).
+    use hydrorotor::system::control::DesignWeights;
+    use hydrorotor::system::controller::Controller;
+    let d = tmpdir("rotor-lqg");
+    let p = hydrorotor::actuator::ActuatorParams::paper_fig6();
+    let rotor = format!("{}/examples/rotor-default.toml", env!("CARGO_MANIFEST_DIR"));
+    let model = hydrorotor::rotor::load_rotor(std::path::Path::new(&rotor)).unwrap();
+    let k = hydrorotor::system::dynamic::design_lqg(
+        &model,
+        &p,
+        100.0,
+        &DesignWeights::default(),
+        hydrorotor::system::dynamic::DEFAULT_NOISE_RATIO,
+    )
+    .unwrap();
+    let file = d.join("lqg.json");
+    std::fs::write(&file, k.to_file("test").to_json_string().unwrap()).unwrap();
+    let out = d.join("r.html");
+    let (code, _, err) = run(&[
+        "report",
+        "--rotor",
+        &rotor,
+        "--actuator",
+        "fig6",
+        "--controller",
+        file.to_str().unwrap(),
+        "--speeds-hz",
+        "0:160",
+        "--campbell-points",
+        "31",
+        "--speed-points",
+        "101",
+        "--margin-points",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(&out).unwrap();
+    check_self_contained(&html);
+    let n = check_well_formed(&html);
+    assert_eq!(n.get("svg"), Some(&5), "{n:?}");
+    assert!(html.contains(&format!("dynamic controller with {} states", k.n_states())));
+    assert!(html.contains("Closed loop, node"));
+    let ctl = Controller::Dynamic(Box::new(k));
+    let m =
+        hydrorotor::system::margins::loop_margins_with(&model, &p, &ctl, 40.0, &Default::default()).unwrap();
+    let s = format!(
+        "{:.3} at {:.1} Hz",
+        m.mimo_disk_margin.value, m.mimo_disk_margin.freq_hz
+    );
+    assert!(html.contains(&s), "MIMO disk margin {s} not on the page");
+}
+
+#[test]
 fn names_are_escaped_and_bad_input_leaves_the_report_untouched() {
     let d = tmpdir("bad");
     let src = format!(

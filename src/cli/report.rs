@@ -14,9 +14,10 @@ pub struct ReportArgs {
     /// rotor alone (open loop only) when absent.
     #[arg(long)]
     actuator: Option<String>,
-    /// Static gain file (`system design --out gain.toml`): adds the closed loop, loop margins and
-    /// valve voltage. Needs --actuator.
-    #[arg(long, requires = "actuator")]
+    /// Controller file — a static gain (`system design --out gain.toml`), a gain schedule or a
+    /// dynamic controller (`system design-lqg`), recognised by content: adds the closed loop,
+    /// loop margins and valve voltage. Needs --actuator.
+    #[arg(long, visible_alias = "controller", requires = "actuator")]
     gain: Option<PathBuf>,
     /// Membrane design file (`hydrorotor membrane --design`); the example design when absent.
     #[arg(long, requires = "actuator")]
@@ -114,7 +115,7 @@ pub fn run(a: ReportArgs) -> anyhow::Result<()> {
         .as_ref()
         .map(|p| -> Result<_> {
             Ok((
-                hydrorotor::system::control::StaticGain::load(p)?.gain,
+                hydrorotor::system::controller::Controller::load(p)?,
                 p.display().to_string(),
             ))
         })

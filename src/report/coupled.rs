@@ -10,22 +10,25 @@ use crate::error::{Error, Result};
 use crate::plot::{Panel, Series};
 use crate::progress::{NoProgress, Progress};
 use crate::rotor::RotorModel;
+use crate::system::controller::Controller;
 use crate::system::coupled::node_outputs;
-use crate::system::margins::{loop_margins, MarginGrid};
-use crate::system::response::{ellipse_major, membrane_safety_factors, stability_sweep, unbalance_response};
+use crate::system::margins::{loop_margins_with, MarginGrid};
+use crate::system::response::{
+    eigenvalue_sweep_with, ellipse_major, least_damped_below, membrane_safety_factors, stability_points,
+    unbalance_response_with,
+};
 use crate::verdict::Verdict;
-use faer::Mat;
 
 /// The major semi-axis of outputs (i, i + 1) of the coupled response at one speed.
 fn exact_major<'a>(
     model: &'a RotorModel,
     act: &'a ActuatorParams,
-    k: Option<&'a Mat<f64>>,
+    k: Option<&'a Controller>,
     rows: &'a [crate::system::coupled::OutputRow],
     i: usize,
 ) -> impl Fn(f64) -> Result<f64> + Sync + 'a {
     move |s: f64| {
-        let r = unbalance_response(model, act, k, rows, &[s], &NoProgress)?;
+        let r = unbalance_response_with(model, act, k, rows, &[s], &NoProgress)?;
         Ok(ellipse_major(r.outputs[0][i], r.outputs[0][i + 1]))
     }
 }
@@ -53,13 +56,30 @@ pub(super) fn coupled_sections(
         "The active chamber system (`{act_name}`) at the actuator bearing (J_L, the x and y of the actuator node), as `hydrorotor system` \
          models it (eq. 23–30). Open loop: valve voltage zero (the chambers act passively). {}",
         match input.gain {
-            Some((_, g)) => format!("Closed loop: U_V = −K y with the gain `{g}`."),
+            Some((c, g)) => match c {
+                Controller::Static(_) => format!("Closed loop: U_V = −K y with the gain `{g}`."),
+                Controller::Scheduled(_) => format!(
+                    "Closed loop: U_V = −K(Ω) y with the {} `{g}`, interpolated at each speed (frozen-speed analyses).",
+                    c.describe()
+                ),
+                Controller::Dynamic(_) => format!(
+                    "Closed loop: the {} `{g}` (ẋ_c = A x_c + B y, U_V = C x_c + D y), its state joined to the system's.",
+                    c.describe()
+                ),
+            },
             None => "No gain given: no closed loop.".into(),
         }
     ));
-    let open = unbalance_response(model, act, None, &extra, us, progress)?;
+    let open = unbalance_response_with(model, act, None, &extra, us, progress)?;
     let closed = match gain {
-        Some(k) => Some(unbalance_response(model, act, Some(k), &extra, us, progress)?),
+        Some(k) => Some(unbalance_response_with(
+            model,
+            act,
+            Some(k),
+            &extra,
+            us,
+            progress,
+        )?),
         None => None,
     };
     let major = |r: &crate::system::response::UnbalanceResponse, i: usize| -> Vec<f64> {
@@ -131,7 +151,11 @@ pub(super) fn coupled_sections(
         if name == "closed loop" && k.is_none() {
             continue;
         }
-        let sw = stability_sweep(model, act, k, us)?;
+        let ev = eigenvalue_sweep_with(model, act, k, us)?;
+        let sw = stability_points(us, &ev);
+        // The damping floor of the design verdicts: modes up to 2× the top speed.
+        let band_hz = crate::system::verdict::DAMPING_BAND_FACTOR * us[us.len() - 1];
+        let floor = least_damped_below(us, &ev, band_hz);
         let worst = sw
             .iter()
             .max_by(|a, b| a.max_re_per_s.total_cmp(&b.max_re_per_s))
@@ -144,28 +168,61 @@ pub(super) fn coupled_sections(
         // ζ at the eigen-solver's rounding: an undamped mode, neither proven stable nor unstable.
         let marginal = zmin.abs() < 1e-9;
         let stable = worst.max_re_per_s < 0.0;
-        let (word, mark) = if marginal {
-            ("marginal: an undamped mode (ζ at rounding level)", mark_of(None))
-        } else if stable {
-            ("stable", mark_of(Some(true)))
+        let underdamped = floor.is_some_and(|l| l.damping_ratio < crate::system::verdict::MIN_DAMPING_RATIO);
+        let (word, mark) = if !stable {
+            ("UNSTABLE".to_string(), mark_of(Some(false)))
+        } else if marginal {
+            (
+                "marginal: an undamped mode (ζ at rounding level)".to_string(),
+                mark_of(None),
+            )
+        } else if underdamped {
+            (
+                format!(
+                    "stable, but a mode up to {band_hz:.0} Hz is practically undamped (ζ < {})",
+                    crate::system::verdict::MIN_DAMPING_RATIO
+                ),
+                mark_of(None),
+            )
         } else {
-            ("UNSTABLE", mark_of(Some(false)))
+            ("stable".to_string(), mark_of(Some(true)))
         };
         rows.push(vec![
             Cell::Text(name.into()),
             Cell::Num(format!("{:.4e} 1/s", worst.max_re_per_s)),
             Cell::Num(format!("{:.2} Hz", worst.speed_hz)),
             Cell::Num(format!("{zmin:.4e}")),
-            Cell::Marked(word.into(), mark),
+            Cell::Num(match floor {
+                Some(l) => format!(
+                    "ζ = {:.4e}, {:.2} Hz at {:.2} Hz speed",
+                    l.damping_ratio, l.freq_hz, l.speed_hz
+                ),
+                None => "—".into(),
+            }),
+            Cell::Marked(word, mark),
         ]);
     }
     page.para(&format!(
-        "Largest real part of the coupled system's eigenvalues (valve, chambers, rotor) at the {} sweep speeds {:.2}–{:.2} Hz (< 0: stable).",
+        "Largest real part of the coupled system's eigenvalues (valve, chambers, rotor) at the {} sweep speeds {:.2}–{:.2} Hz (< 0: stable), \
+         the smallest damping ratio of all modes, and the least damped mode up to {}× the top speed — the band a run excites, \
+         judged against the damping floor ζ ≥ {} of the design verdicts (resonance amplification ≤ 100).",
         us.len(),
         us[0],
-        us[us.len() - 1]
+        us[us.len() - 1],
+        crate::system::verdict::DAMPING_BAND_FACTOR,
+        crate::system::verdict::MIN_DAMPING_RATIO
     ));
-    page.table(&["", "max Re λ", "at", "smallest ζ", "verdict"], &rows);
+    page.table(
+        &[
+            "",
+            "max Re λ",
+            "at",
+            "smallest ζ (all modes)",
+            "least damped in band",
+            "verdict",
+        ],
+        &rows,
+    );
 
     // Margins.
     if let Some(k) = gain {
@@ -179,7 +236,7 @@ pub(super) fn coupled_sections(
         let mut rows = Vec::new();
         let (mut gm, mut pm, mut dm, mut mimo) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for &s in &ms {
-            let m = loop_margins(model, act, k, s, &grid)?;
+            let m = loop_margins_with(model, act, k, s, &grid)?;
             progress.inc(1);
             let g = m
                 .channels

@@ -26,7 +26,6 @@ use crate::standards::peaks::{
 };
 use crate::units::Hz;
 use crate::verdict::{Bound, Verdict};
-use faer::Mat;
 
 /// Largest rotor (generalised coordinates) the report analyses: it runs the dense paths
 /// (eigen-decomposition per speed, the coupled state-space system).
@@ -92,8 +91,9 @@ pub struct ReportInput<'a> {
     pub notes: &'a [String],
     /// The actuator at the rotor's actuator bearing, and its source.
     pub actuator: Option<(&'a ActuatorParams, &'a str)>,
-    /// Static output-feedback gain (2×6), and its source.
-    pub gain: Option<(&'a Mat<f64>, &'a str)>,
+    /// Controller (static gain, gain schedule or dynamic; [`crate::system::controller`]), and
+    /// its source.
+    pub gain: Option<(&'a crate::system::controller::Controller, &'a str)>,
     /// Membrane design, and its source; the example design when absent.
     pub membrane: Option<(&'a MembraneDesign, &'a str)>,
     /// Options.
