@@ -618,14 +618,7 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
     let ev = hydrorotor::system::response::eigenvalue_sweep(&ex.rotor, &act, Some(&g.gain), &speeds)?;
     let sweep = hydrorotor::system::response::stability_points(&speeds, &ev);
     let least_damped = least_damped_in_band(&speeds, &ev);
-    let worst =
-        sweep.iter().cloned().fold(
-            None::<hydrorotor::system::response::StabilityPoint>,
-            |b, p| match b {
-                Some(bp) if bp.max_re_per_s >= p.max_re_per_s => Some(bp),
-                _ => Some(p),
-            },
-        );
+    let worst = hydrorotor::system::verdict::least_stable(&sweep);
     if let Some(p) = worst {
         if p.max_re_per_s >= 0.0 {
             eprintln!(

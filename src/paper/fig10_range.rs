@@ -25,23 +25,26 @@ struct Row {
     max_voltage_v: f64,
 }
 
-/// The measures of `gain` on `ex` over `speeds_hz` (margins at `margin_speeds_hz`).
+/// Peak over the speeds of the orbit major semi-axis of outputs (i, i + 1); outputs 6, 7 are
+/// the runner's x, y, 8, 9 its α, β.
+fn peak(r: &crate::system::response::UnbalanceResponse, i: usize) -> f64 {
+    r.outputs
+        .iter()
+        .map(|o| ellipse_major(o[i], o[i + 1]))
+        .fold(0.0, f64::max)
+}
+
+/// The measures of `gain` on `ex` over `speeds_hz` (margins at `margin_speeds_hz`) against the
+/// open-loop peaks `[A₀, φ₀]` over the same speeds.
 fn measure(
     ex: &ExampleRotor,
     p: &ActuatorParams,
     gain: &Mat<f64>,
     speeds_hz: &[f64],
     margin_speeds_hz: &[f64],
+    open_peaks: [f64; 2],
 ) -> Result<Row> {
-    let open = unbalance_response(&ex.rotor, p, None, &ex.runner, speeds_hz, &NoProgress)?;
     let closed = unbalance_response(&ex.rotor, p, Some(gain), &ex.runner, speeds_hz, &NoProgress)?;
-    // Outputs 6, 7: the runner's x, y; 8, 9: its α, β.
-    let peak = |r: &crate::system::response::UnbalanceResponse, i: usize| {
-        r.outputs
-            .iter()
-            .map(|o| ellipse_major(o[i], o[i + 1]))
-            .fold(0.0, f64::max)
-    };
     let disk = margin_speeds_hz
         .par_iter()
         .map(|&s| {
@@ -57,8 +60,8 @@ fn measure(
         .map(|s| s.max_re_per_s)
         .fold(f64::NEG_INFINITY, f64::max);
     Ok(Row {
-        a_ratio: peak(&closed, 6) / peak(&open, 6),
-        phi_ratio: peak(&closed, 8) / peak(&open, 8),
+        a_ratio: peak(&closed, 6) / open_peaks[0],
+        phi_ratio: peak(&closed, 8) / open_peaks[1],
         disk_margin: disk,
         max_re_per_s: max_re,
         max_voltage_v: closed
@@ -85,8 +88,10 @@ pub fn range_comparison(
     let d = design_over_speeds(&ex.rotor, p, &ex.runner, &opts, Some(paper_gain), &NoProgress)?;
     let speeds: Vec<f64> = (1..=250).map(f64::from).collect();
     let margin_speeds: Vec<f64> = (0..=10).map(|i| 1.0 + 24.9 * i as f64).collect();
-    let paper = measure(ex, p, paper_gain, &speeds, &margin_speeds)?;
-    let range = measure(ex, p, &d.gain, &speeds, &margin_speeds)?;
+    let open = unbalance_response(&ex.rotor, p, None, &ex.runner, &speeds, &NoProgress)?;
+    let open_peaks = [peak(&open, 6), peak(&open, 8)];
+    let paper = measure(ex, p, paper_gain, &speeds, &margin_speeds, open_peaks)?;
+    let range = measure(ex, p, &d.gain, &speeds, &margin_speeds, open_peaks)?;
     let b = authority_bound(&ex.rotor, p, &ex.runner, &speeds, opts.voltage_limit_v)?;
     let row = |name: &str, r: &Row| {
         format!(

@@ -397,11 +397,8 @@ pub fn run_up(
     spec: &RunUpSpec,
     progress: &dyn Progress,
 ) -> Result<RunUp> {
-    let sched = gain.map(|k| super::schedule::GainSchedule {
-        speeds_hz: vec![0.0],
-        gains: vec![k.clone()],
-    });
-    run_up_scheduled(rotor, actuator, sched.as_ref(), extra, spec, progress)
+    let c = gain.map(|k| Controller::gain(k.clone())).transpose()?;
+    run_up_with(rotor, actuator, c.as_ref(), extra, spec, progress)
 }
 
 /// [`run_up`] with a gain schedule over speed ([`super::schedule`]): the valve voltage is
@@ -410,6 +407,19 @@ pub fn run_up_scheduled(
     rotor: &RotorModel,
     actuator: &ActuatorParams,
     schedule: Option<&super::schedule::GainSchedule>,
+    extra: &[OutputRow],
+    spec: &RunUpSpec,
+    progress: &dyn Progress,
+) -> Result<RunUp> {
+    let c = schedule.map(|s| Controller::schedule(s.clone())).transpose()?;
+    run_up_with(rotor, actuator, c.as_ref(), extra, spec, progress)
+}
+
+/// [`run_up`] with any controller ([`run_up_streaming_with`]), every sample kept.
+pub fn run_up_with(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    controller: Option<&Controller>,
     extra: &[OutputRow],
     spec: &RunUpSpec,
     progress: &dyn Progress,
@@ -429,7 +439,7 @@ pub fn run_up_scheduled(
         voltage: Vec::new(),
         steps: 0,
     };
-    let summary = run_up_streaming_scheduled(rotor, actuator, schedule, extra, spec, progress, &mut |s| {
+    let summary = run_up_streaming_with(rotor, actuator, controller, extra, spec, progress, &mut |s| {
         run.t_s.push(s.t_s);
         run.speed_hz.push(s.speed_hz);
         run.outputs.push(s.outputs.to_vec());
@@ -452,11 +462,8 @@ pub fn run_up_streaming(
     progress: &dyn Progress,
     sink: &mut dyn FnMut(&RunUpSample) -> Result<()>,
 ) -> Result<RunUpSummary> {
-    let sched = gain.map(|k| super::schedule::GainSchedule {
-        speeds_hz: vec![0.0],
-        gains: vec![k.clone()],
-    });
-    run_up_streaming_scheduled(rotor, actuator, sched.as_ref(), extra, spec, progress, sink)
+    let c = gain.map(|k| Controller::gain(k.clone())).transpose()?;
+    run_up_streaming_with(rotor, actuator, c.as_ref(), extra, spec, progress, sink)
 }
 
 /// [`run_up_streaming`] with a gain schedule over speed (see [`run_up_scheduled`]).
