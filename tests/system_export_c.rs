@@ -260,3 +260,70 @@ fn cli_range_design_refuses_a_b_n() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("--speeds-hz 2:250 --speed-points 50"), "{e}");
 }
+
+#[test]
+fn cli_exports_a_gain_schedule_as_c_that_interpolates_over_speed() {
+    // A schedule file through `system export`: the written schedule reads back as the same
+    // controller, and the C step function at speeds below, between and above the points gives
+    // u = −K(speed) y with K interpolated as every analysis does (interpolate_schedule), to the
+    // 1e-12 of this file's header.
+    let dir = tempfile_dir("cli_sched");
+    let sched = dir.join("sched.toml");
+    let points = [20.0, 90.0, 200.0];
+    let gains: Vec<Mat<f64>> = (0..3)
+        .map(|s| Mat::from_fn(2, 6, |i, j| ((s * 12 + i * 6 + j) as f64 * 0.61).cos() * 10f64.powi(j as i32 - 2)))
+        .collect();
+    let mut text = String::new();
+    for (p, k) in points.iter().zip(&gains) {
+        let rows: Vec<String> = (0..2)
+            .map(|i| {
+                let r: Vec<String> = (0..6).map(|j| format!("{:?}", k[(i, j)])).collect();
+                format!("[{}]", r.join(", "))
+            })
+            .collect();
+        text.push_str(&format!("[[point]]\nspeed_hz = {p:?}\ngain = [{}]\n\n", rows.join(", ")));
+    }
+    std::fs::write(&sched, text).unwrap();
+    let out = dir.join("sched-rig.toml");
+    let o = bin()
+        .args(["system", "export", "--gain", sched.to_str().unwrap()])
+        .args(["--sample-rate-hz", "5000", "--c-prefix", "ctl_speed"])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("schedule"));
+    let back = hydrorotor::system::controller::Controller::load(&out).unwrap();
+    for s in [0.0, 20.0, 55.0, 150.0, 200.0, 260.0] {
+        let (a, b) = (back.gain_at(s).unwrap(), interpolate_schedule(&points, &gains, s));
+        for i in 0..2 {
+            for j in 0..6 {
+                assert_eq!(a[(i, j)], b[(i, j)], "written schedule differs at {s} Hz");
+            }
+        }
+    }
+    let code = CCode {
+        header: std::fs::read_to_string(dir.join("ctl_speed.h")).unwrap(),
+        source: std::fs::read_to_string(dir.join("ctl_speed.c")).unwrap(),
+    };
+    let speeds: Vec<f64> = (0..60).map(|k| -10.0 + 5.0 * k as f64).collect();
+    let y: Vec<f64> = (0..6).map(|j| 0.5 + j as f64).collect();
+    let driver = format!(
+        "#include <stdio.h>\n#include \"ctl_speed.h\"\nint main(void) {{\n    ctl_speed_state s; double u[2]; int k;\n\
+         \x20   const double y[6] = {{{}}};\n    ctl_speed_init(&s);\n\
+         \x20   for (k = 0; k < 60; ++k) {{ ctl_speed_step(&s, -10.0 + 5.0 * k, y, u); printf(\"%.17g %.17g\\n\", u[0], u[1]); }}\n    return 0;\n}}\n",
+        y.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(", ")
+    );
+    let c = run_c(&dir, "ctl_speed", &code, &driver);
+    for (k, &s) in speeds.iter().enumerate() {
+        let kk = interpolate_schedule(&points, &gains, s);
+        for i in 0..2 {
+            let want: f64 = -(0..6).map(|j| kk[(i, j)] * y[j]).sum::<f64>();
+            assert!(
+                (want - c[k][i]).abs() <= 1e-12 * want.abs().max(1e-3),
+                "{s} Hz: C {} vs Rust {want}",
+                c[k][i]
+            );
+        }
+    }
+}

@@ -99,3 +99,98 @@ fn one_gain_over_the_run_up_of_the_full_rotor() {
     println!("verified MIMO disk margin ≥ {dm:.3} over 0.5–250 Hz");
     assert!(dm >= opts.disk_margin_floor, "disk margin {dm}");
 }
+
+/// Peak over the speeds of the whirl-orbit major semi-axis of the outputs (ix, iy).
+fn pair_peak(r: &UnbalanceResponse, ix: usize, iy: usize) -> f64 {
+    r.outputs
+        .iter()
+        .map(|o| ellipse_major(o[ix], o[iy]))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn dynamic_controller_over_the_run_up_is_at_least_as_good_as_the_static_gain() {
+    // The dynamic range design (4 states, started from the static range design) on the full
+    // rotor: what it reports is checked against the closed loop that system::dynamic assembles
+    // on its own (DynamicController::closed_loop, a different code path from the design's
+    // augmented static gain), and against the static design it started from.
+    use hydrorotor::system::controller::Controller;
+    use hydrorotor::system::margins::loop_margins_with;
+    use hydrorotor::system::range::design_dynamic_over_speeds;
+    use hydrorotor::system::response::{eigenvalue_sweep_with, unbalance_response_with};
+    let act = ActuatorParams::paper_fig6();
+    let ex = default_rotor_full();
+    let opts = RangeOptions {
+        speeds_hz: (1..=125).map(|i| 2.0 * i as f64).collect(),
+        ..Default::default()
+    };
+    let d = design_over_speeds(&ex.rotor, &act, &ex.runner, &opts, None, &NoProgress).unwrap();
+    let dd = design_dynamic_over_speeds(&ex.rotor, &act, &ex.runner, &opts, 4, &d.gain, &NoProgress).unwrap();
+    let worst = |r: &[f64]| r.iter().copied().fold(0.0, f64::max);
+    println!(
+        "static: ratios {:?}, objective {:?}; dynamic (4 states): ratios {:?} at {:?} Hz, objective {:?}, grid disk margin {:.3}, |U| {:.3} V, {} iterations",
+        d.peak_ratio, d.objective, dd.peak_ratio, dd.peak_speed_hz, dd.objective, dd.grid_disk_margin, dd.max_voltage_v, dd.iterations
+    );
+    // It starts exactly at the static design (the controller's states do not act), so its
+    // starting objective is the static design's final one; BFGS only accepts descent of the
+    // barrier objective, whose barrier part at τ = 1e-3 is below 1e-2: the smooth maximum may
+    // trade at most that much for margin, and the worst peak ratio may not get worse by more.
+    assert!(
+        (dd.objective.0 - d.objective.1).abs() <= 1e-9 * d.objective.1.abs().max(1.0),
+        "the dynamic design did not start at the static design: {:?} vs {:?}",
+        dd.objective,
+        d.objective
+    );
+    assert!(dd.objective.1 <= dd.objective.0 + 1e-2, "objective {:?}", dd.objective);
+    assert!(
+        worst(&dd.peak_ratio) <= worst(&d.peak_ratio) * (1.0 + 1e-2),
+        "dynamic worst ratio {} vs static {}",
+        worst(&dd.peak_ratio),
+        worst(&d.peak_ratio)
+    );
+    // The independently assembled closed loop gives the ratios the design reports (both are
+    // one complex solve per speed of the same closed loop in different coordinates: 1e-8).
+    let ctl = Controller::Dynamic(Box::new(dd.controller.clone().expect("a dynamic controller")));
+    let open = unbalance_response_with(&ex.rotor, &act, None, &ex.runner, &opts.speeds_hz, &NoProgress).unwrap();
+    let closed = unbalance_response_with(&ex.rotor, &act, Some(&ctl), &ex.runner, &opts.speeds_hz, &NoProgress).unwrap();
+    for (o, (ix, iy)) in [(6, 7), (8, 9), (0, 1)].into_iter().enumerate() {
+        let r = pair_peak(&closed, ix, iy) / pair_peak(&open, ix, iy);
+        assert!(
+            (r - dd.peak_ratio[o]).abs() <= 1e-8 * r,
+            "{}: closed loop {r} vs design {}",
+            dd.output_names[o],
+            dd.peak_ratio[o]
+        );
+    }
+    let vmax = closed
+        .voltage
+        .iter()
+        .map(|u| u[0].norm().max(u[1].norm()))
+        .fold(0.0, f64::max);
+    assert!((vmax - dd.max_voltage_v).abs() <= 1e-8 * vmax, "|U| {vmax} vs {}", dd.max_voltage_v);
+    assert!(vmax <= opts.voltage_limit_v * (1.0 + 1e-9), "|U_V| = {vmax} V");
+    // Stable at every 0.5 Hz, and the MIMO disk margin (adaptive grid) above the floor at every
+    // 5 Hz of 0.5–250 Hz.
+    let fine: Vec<f64> = (1..=500).map(|i| 0.5 * i as f64).collect();
+    let worst_re = eigenvalue_sweep_with(&ex.rotor, &act, Some(&ctl), &fine)
+        .unwrap()
+        .iter()
+        .flatten()
+        .map(|l| l.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(worst_re < 0.0, "unstable: max Re λ = {worst_re}");
+    let check: Vec<f64> = std::iter::once(0.5)
+        .chain((1..=50).map(|i| 5.0 * i as f64))
+        .collect();
+    let dm = check
+        .par_iter()
+        .map(|&s| {
+            loop_margins_with(&ex.rotor, &act, &ctl, s, &MarginGrid::default())
+                .unwrap()
+                .mimo_disk_margin
+                .value
+        })
+        .reduce(|| f64::INFINITY, f64::min);
+    println!("dynamic: verified MIMO disk margin ≥ {dm:.3} over 0.5–250 Hz, max Re λ {worst_re:.3e} 1/s");
+    assert!(dm >= opts.disk_margin_floor, "disk margin {dm}");
+}

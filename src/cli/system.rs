@@ -169,6 +169,18 @@ pub struct DesignArgs {
     /// the output-feedback result) — what measuring every state would add.
     #[arg(long)]
     pub(super) full_state_reference: bool,
+    /// Range design of a dynamic controller with this many states (1–16): started from the
+    /// static range design (which it then cannot do worse than on the design objective) and
+    /// optimised under the same constraints; written as a state-space controller file (`.json`)
+    /// that every `--gain`/`--controller` takes. 0: the static gain.
+    #[arg(
+        allow_negative_numbers = true,
+        long,
+        default_value_t = 0,
+        requires = "speeds_hz",
+        conflicts_with = "schedule_points_hz"
+    )]
+    pub(super) controller_states: usize,
     /// Range design of a gain schedule: one gain per point (Hz, comma-separated, increasing),
     /// each designed over the --speeds-hz speeds nearest to it, interpolated linearly between
     /// the points; written as a schedule file (`[[point]]` tables) that every `--gain` takes.
@@ -201,7 +213,8 @@ pub struct DesignArgs {
     /// Number of equally spaced speeds of an `A:B` --check-speeds-hz range.
     #[arg(allow_negative_numbers = true, long, default_value_t = 250)]
     pub(super) check_speed_points: usize,
-    /// Gain file to write (`.toml`); the gain TOML on stdout when absent.
+    /// Gain file to write (`.toml`; a dynamic controller of --controller-states: `.json`); on
+    /// stdout when absent.
     #[arg(long)]
     pub(super) out: Option<PathBuf>,
     /// JSON file with the design verdict (checks with their numbers, hints).
@@ -311,21 +324,23 @@ pub struct RunupArgs {
 
 #[derive(Debug, Args)]
 pub struct ExportArgs {
-    /// Static gain file (TOML).
-    #[arg(long, required_unless_present = "controller", conflicts_with = "controller")]
-    gain: Option<PathBuf>,
-    /// Dynamic controller file (continuous state-space JSON, inputs the six measured signals,
-    /// outputs u_vx_v, u_vy_v; `system design-lqg` writes one).
-    #[arg(long)]
-    controller: Option<PathBuf>,
+    /// Controller file: a static gain (TOML), a gain schedule (TOML with `[[point]]` tables,
+    /// `system design --schedule-points-hz` writes one) or a dynamic controller (continuous
+    /// state-space JSON, inputs the six measured signals, outputs u_vx_v, u_vy_v;
+    /// `system design-lqg` and `system design --controller-states` write one).
+    #[arg(long, visible_alias = "controller")]
+    gain: PathBuf,
     /// Also write C99 code `<NAME>.h` and `<NAME>.c` (functions `<NAME>_init`, `<NAME>_step`)
-    /// beside --out.
+    /// beside --out. For a schedule, `<NAME>_step` takes the rotor speed in Hz and interpolates
+    /// the gain linearly between the points (clamped at the ends), as every analysis does.
     #[arg(long)]
     c_prefix: Option<String>,
-    /// Sample rate of the real-time target, Hz.
+    /// Sample rate of the real-time target, Hz (the zero-order-hold discretisation of a dynamic
+    /// controller; a static gain or a schedule has no state and is the same at every rate).
     #[arg(allow_negative_numbers = true, long)]
     sample_rate_hz: f64,
-    /// Output file, `.json` or `.toml`.
+    /// Output file, `.json` or `.toml`: the discrete state space (static, dynamic) or the
+    /// schedule's points (schedule).
     #[arg(long)]
     out: PathBuf,
 }
@@ -544,7 +559,10 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
 
 fn design(a: DesignArgs) -> anyhow::Result<()> {
     if let Some(p) = &a.out {
-        super::common::out_format("--out", p, &[super::common::OutFormat::Toml])?;
+        // A dynamic range controller is a state-space file; system_range checks its format.
+        if a.controller_states == 0 {
+            super::common::out_format("--out", p, &[super::common::OutFormat::Toml])?;
+        }
     }
     super::common::check_verdict_out(a.verdict.as_deref())?;
     // Every flag is checked before the (long) design; the gain is written only when all succeeded.
@@ -1014,53 +1032,104 @@ fn runup_svg(t: &CsvTable, a: &RunupArgs) -> Result<String> {
 
 fn export(a: ExportArgs) -> anyhow::Result<()> {
     use super::common::OutFormat;
-    use hydrorotor::system::dynamic::DynamicController;
+    use hydrorotor::system::dynamic::{DynamicController, OUTPUT_NAMES};
     hydrorotor::error::require_positive("--sample-rate-hz", a.sample_rate_hz)?;
     let format = super::common::out_format("--out", &a.out, &[OutFormat::Json, OutFormat::Toml])?;
     if let Some(prefix) = &a.c_prefix {
         hydrorotor::lti::c_code::check_prefix(prefix)
             .map_err(|e| Error::invalid("--c-prefix", e.to_string()))?;
     }
-    let (ctrl, d) = match (&a.gain, &a.controller) {
-        (Some(g), _) => {
-            let g = StaticGain::load(g)?;
-            (
-                DynamicController::from_static(&g.gain)?,
-                discrete_controller(&g, a.sample_rate_hz)?,
-            )
+    let ctl = Controller::load(&a.gain)?;
+    // (file text, C code) of the controller at the sample rate.
+    let comment = format!("controller sampled at {} Hz (u = C x + D y)", a.sample_rate_hz);
+    let c_code = |ctrl: &DynamicController| -> anyhow::Result<Option<hydrorotor::lti::c_code::CCode>> {
+        a.c_prefix
+            .as_deref()
+            .map(|prefix| {
+                hydrorotor::lti::c_code::discrete_to_c(&ctrl.discretise(a.sample_rate_hz)?, prefix, &comment)
+                    .map_err(|e| anyhow::Error::from(Error::invalid("--c-prefix", e.to_string())))
+            })
+            .transpose()
+    };
+    let (text, code) = match &ctl {
+        Controller::Static(k) => {
+            let d = discrete_controller(&StaticGain::given(k.clone())?, a.sample_rate_hz)?;
+            let text = match format {
+                OutFormat::Toml => hydrorotor::io::to_toml_string(&d)?,
+                _ => d.to_json_string()?,
+            };
+            (text, c_code(&DynamicController::from_static(k)?)?)
         }
-        (None, Some(c)) => {
-            let ctrl = DynamicController::load(c)?;
+        Controller::Dynamic(k) => {
             let d = hydrorotor::io::state_space_file::StateSpaceFile::discrete(
-                &ctrl.discretise(a.sample_rate_hz)?,
+                &k.discretise(a.sample_rate_hz)?,
                 &format!(
                     "hydrorotor dynamic controller, zero-order hold at {} Hz",
                     a.sample_rate_hz
                 ),
             );
-            (ctrl, d)
+            let text = match format {
+                OutFormat::Toml => hydrorotor::io::to_toml_string(&d)?,
+                _ => d.to_json_string()?,
+            };
+            (text, c_code(k)?)
         }
-        (None, None) => return Err(Error::invalid("--gain", "give --gain or --controller").into()),
+        Controller::Scheduled(s) => {
+            let file = ctl
+                .to_schedule_file()
+                .ok_or_else(|| anyhow::anyhow!("internal: a schedule without its file form"))?;
+            let text = match format {
+                OutFormat::Toml => hydrorotor::io::to_toml_string(&file)?,
+                _ => serde_json::to_string_pretty(&file)? + "\n",
+            };
+            let code = a
+                .c_prefix
+                .as_deref()
+                .map(|prefix| {
+                    // out = D(σ) y with D = −K(σ): u = −K y at the interpolated gain.
+                    let d: Vec<faer::Mat<f64>> = s
+                        .gains
+                        .iter()
+                        .map(|k| faer::Mat::from_fn(k.nrows(), k.ncols(), |i, j| 0.0 - k[(i, j)]))
+                        .collect();
+                    let inputs: Vec<String> = hydrorotor::system::Measured::NAMES.iter().map(|n| n.to_string()).collect();
+                    let outputs: Vec<String> = OUTPUT_NAMES.iter().map(|n| n.to_string()).collect();
+                    hydrorotor::lti::c_code::schedule_to_c(
+                        &s.speeds_hz,
+                        &d,
+                        "rotor speed, Hz",
+                        &inputs,
+                        &outputs,
+                        prefix,
+                        &format!(
+                            "gain schedule over rotor speed ({} points), u = D(speed_hz) y, called at {} Hz",
+                            s.speeds_hz.len(),
+                            a.sample_rate_hz
+                        ),
+                    )
+                    .map_err(|e| anyhow::Error::from(Error::invalid("--c-prefix", e.to_string())))
+                })
+                .transpose()?;
+            (text, code)
+        }
     };
-    let text = match format {
-        OutFormat::Toml => hydrorotor::io::to_toml_string(&d)?,
-        _ => d.to_json_string()?,
-    };
-    // The renames are deferred to the end of the run: all three files or none.
+    // Every file is formed before the first is written: all three files or none.
     hydrorotor::io::write_atomic(&a.out, text.as_bytes())?;
-    if let Some(prefix) = &a.c_prefix {
-        let code = hydrorotor::lti::c_code::discrete_to_c(
-            &ctrl.discretise(a.sample_rate_hz)?,
-            prefix,
-            &format!("controller sampled at {} Hz (u = C x + D y)", a.sample_rate_hz),
-        )
-        .map_err(|e| Error::invalid("--c-prefix", e.to_string()))?;
+    if let (Some(prefix), Some(code)) = (&a.c_prefix, code) {
         let dir = a.out.parent().unwrap_or(std::path::Path::new(""));
         let h = dir.join(format!("{prefix}.h"));
         let c = dir.join(format!("{prefix}.c"));
         hydrorotor::io::write_atomic(&h, code.header.as_bytes())?;
         hydrorotor::io::write_atomic(&c, code.source.as_bytes())?;
-        eprintln!("wrote {}, {}, {}", a.out.display(), h.display(), c.display());
+        eprintln!(
+            "wrote the {} as {}, {}, {}",
+            ctl.describe(),
+            a.out.display(),
+            h.display(),
+            c.display()
+        );
+    } else {
+        eprintln!("wrote the {} as {}", ctl.describe(), a.out.display());
     }
     Ok(())
 }

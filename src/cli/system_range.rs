@@ -1,4 +1,5 @@
-//! `hydrorotor system design --speeds-hz A:B --speed-points N`: one static gain over a speed range
+//! `hydrorotor system design --speeds-hz A:B --speed-points N`: one static gain — or, with
+//! `--controller-states N`, one dynamic controller — over a speed range
 //! ([`hydrorotor::system::range`]), verified afterwards with the adaptive loop margins and the
 //! closed-loop eigenvalues at every check speed.
 
@@ -6,8 +7,11 @@ use super::common::progress;
 use super::system::{load_gain, load_model, DesignArgs};
 use hydrorotor::system::control::{GainStructure, StaticGain};
 use hydrorotor::system::coupled::{node_outputs, CoupledSystem, Measured};
-use hydrorotor::system::margins::{loop_margins, MarginGrid};
-use hydrorotor::system::range::{design_over_speeds, Feedback, RangeDesign, RangeOptions};
+use hydrorotor::system::margins::{loop_margins_with, MarginGrid};
+use hydrorotor::system::controller::Controller;
+use hydrorotor::system::range::{
+    design_dynamic_over_speeds, design_over_speeds, Feedback, RangeDesign, RangeOptions,
+};
 use hydrorotor::verdict::{Bound, Check, Verdict};
 use hydrorotor::Result;
 use rayon::prelude::*;
@@ -61,6 +65,21 @@ pub(super) fn design(a: &DesignArgs, check_speeds: &[f64]) -> anyhow::Result<()>
     if let Err(e) = opts.validate() {
         anyhow::bail!("--disk-margin-min/--voltage-limit-v/--margin-speeds: {e}");
     }
+    if let Some(p) = &a.out {
+        let want = if a.controller_states > 0 {
+            super::common::OutFormat::Json
+        } else {
+            super::common::OutFormat::Toml
+        };
+        super::common::out_format("--out", p, &[want])?;
+    }
+    if a.controller_states > hydrorotor::system::range::MAX_CONTROLLER_STATES {
+        anyhow::bail!(
+            "--controller-states {} is out of range: 0 (static gain) to {}",
+            a.controller_states,
+            hydrorotor::system::range::MAX_CONTROLLER_STATES
+        );
+    }
     let start = load_gain(a.start.as_ref())?;
     if !a.schedule_points_hz.is_empty() {
         return schedule(
@@ -108,8 +127,45 @@ pub(super) fn design(a: &DesignArgs, check_speeds: &[f64]) -> anyhow::Result<()>
             &dfs,
         );
     }
+    if a.controller_states > 0 {
+        let pb = progress((2 * opts.max_iterations) as u64, "dynamic controller");
+        let dd = design_dynamic_over_speeds(&ex.rotor, &act, &pairs, &opts, a.controller_states, &d.gain, &pb)?;
+        pb.finish();
+        print_design(
+            &format!(
+                "dynamic controller, {} states (from the static gain, same constraints)",
+                a.controller_states
+            ),
+            &dd,
+        );
+        let k = dd
+            .controller
+            .clone()
+            .ok_or_else(|| anyhow::anyhow!("internal: a dynamic design without a controller"))?;
+        print_authority_bound(&ex.rotor, &act, &pairs, &speeds, &dd, &opts)?;
+        let ctl = Controller::Dynamic(Box::new(k.clone()));
+        let verdict = verify(&ex.rotor, &act, &ctl, &dd, check_speeds, &opts)?;
+        super::common::finish_verdict(verdict, a.verdict.as_deref())?;
+        let text = k
+            .to_file(&format!(
+                "hydrorotor dynamic range controller, {} states, designed over {}–{} Hz ({} speeds), disk-margin floor {}, voltage limit {} V",
+                a.controller_states,
+                speeds[0],
+                speeds[speeds.len() - 1],
+                speeds.len(),
+                opts.disk_margin_floor,
+                opts.voltage_limit_v
+            ))
+            .to_json_string()?;
+        super::common::write_or_stdout(a.out.as_deref(), &text)?;
+        if let Some(p) = &a.out {
+            eprintln!("wrote the {} to {}", ctl.describe(), p.display());
+        }
+        return Ok(());
+    }
     print_authority_bound(&ex.rotor, &act, &pairs, &speeds, &d, &opts)?;
-    let verdict = verify(&ex.rotor, &act, &g, &d, check_speeds, &opts)?;
+    let ctl = Controller::gain(g.gain.clone())?;
+    let verdict = verify(&ex.rotor, &act, &ctl, &d, check_speeds, &opts)?;
     super::common::finish_verdict(verdict, a.verdict.as_deref())?;
     super::common::write_or_stdout(a.out.as_deref(), &g.to_toml_string()?)?;
     if let Some(p) = &a.out {
@@ -122,7 +178,7 @@ pub(super) fn design(a: &DesignArgs, check_speeds: &[f64]) -> anyhow::Result<()>
 fn verify(
     rotor: &hydrorotor::rotor::RotorModel,
     act: &hydrorotor::actuator::ActuatorParams,
-    g: &StaticGain,
+    ctl: &Controller,
     d: &RangeDesign,
     speeds: &[f64],
     opts: &RangeOptions,
@@ -132,7 +188,7 @@ fn verify(
     let ms: Vec<Result<(f64, f64)>> = speeds
         .par_iter()
         .map(|&s| {
-            let m = loop_margins(rotor, act, &g.gain, s, &grid)?;
+            let m = loop_margins_with(rotor, act, ctl, s, &grid)?;
             hydrorotor::progress::Progress::inc(&pb, 1);
             Ok((s, m.mimo_disk_margin.value))
         })
@@ -143,7 +199,7 @@ fn verify(
         .iter()
         .copied()
         .fold((f64::NAN, f64::INFINITY), |b, p| if p.1 < b.1 { p } else { b });
-    let ev = hydrorotor::system::response::eigenvalue_sweep(rotor, act, Some(&g.gain), speeds)?;
+    let ev = hydrorotor::system::response::eigenvalue_sweep_with(rotor, act, Some(ctl), speeds)?;
     let sweep = hydrorotor::system::response::stability_points(speeds, &ev);
     let least = hydrorotor::system::verdict::least_stable(&sweep);
     let (re_hz, max_re) = least
@@ -215,7 +271,6 @@ fn schedule(
     start: Option<&faer::Mat<f64>>,
     check_speeds: &[f64],
 ) -> anyhow::Result<()> {
-    use hydrorotor::system::controller::Controller;
     use hydrorotor::system::response::{ellipse_major, unbalance_response_with};
     use hydrorotor::system::schedule::{check_schedule, design_schedule};
     if let Some(p) = &a.out {
