@@ -271,7 +271,11 @@ fn cli_exports_a_gain_schedule_as_c_that_interpolates_over_speed() {
     let sched = dir.join("sched.toml");
     let points = [20.0, 90.0, 200.0];
     let gains: Vec<Mat<f64>> = (0..3)
-        .map(|s| Mat::from_fn(2, 6, |i, j| ((s * 12 + i * 6 + j) as f64 * 0.61).cos() * 10f64.powi(j as i32 - 2)))
+        .map(|s| {
+            Mat::from_fn(2, 6, |i, j| {
+                ((s * 12 + i * 6 + j) as f64 * 0.61).cos() * 10f64.powi(j as i32 - 2)
+            })
+        })
         .collect();
     let mut text = String::new();
     for (p, k) in points.iter().zip(&gains) {
@@ -281,7 +285,10 @@ fn cli_exports_a_gain_schedule_as_c_that_interpolates_over_speed() {
                 format!("[{}]", r.join(", "))
             })
             .collect();
-        text.push_str(&format!("[[point]]\nspeed_hz = {p:?}\ngain = [{}]\n\n", rows.join(", ")));
+        text.push_str(&format!(
+            "[[point]]\nspeed_hz = {p:?}\ngain = [{}]\n\n",
+            rows.join(", ")
+        ));
     }
     std::fs::write(&sched, text).unwrap();
     let out = dir.join("sched-rig.toml");

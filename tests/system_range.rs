@@ -127,32 +127,49 @@ fn dynamic_controller_over_the_run_up_is_at_least_as_good_as_the_static_gain() {
     let d = design_over_speeds(&ex.rotor, &act, &ex.runner, &opts, None, &NoProgress).unwrap();
     let dd = design_dynamic_over_speeds(&ex.rotor, &act, &ex.runner, &opts, 4, &d.gain, &NoProgress).unwrap();
     let worst = |r: &[f64]| r.iter().copied().fold(0.0, f64::max);
+    let ctl = Controller::Dynamic(Box::new(dd.controller.clone().expect("a dynamic controller")));
     println!(
         "static: ratios {:?}, objective {:?}; dynamic (4 states): ratios {:?} at {:?} Hz, objective {:?}, grid disk margin {:.3}, |U| {:.3} V, {} iterations",
         d.peak_ratio, d.objective, dd.peak_ratio, dd.peak_speed_hz, dd.objective, dd.grid_disk_margin, dd.max_voltage_v, dd.iterations
     );
-    // It starts exactly at the static design (the controller's states do not act), so its
-    // starting objective is the static design's final one; BFGS only accepts descent of the
-    // barrier objective, whose barrier part at τ = 1e-3 is below 1e-2: the smooth maximum may
-    // trade at most that much for margin, and the worst peak ratio may not get worse by more.
+    // Its objective is measured from the embedded static design (the controller's states
+    // neither see nor act), so the reference is the static design's final objective; the
+    // design keeps its BFGS result only if it beats that, and here it must (a 4-state
+    // controller learns a resonator at the bending critical: strictly better, not a fallback).
     assert!(
         (dd.objective.0 - d.objective.1).abs() <= 1e-9 * d.objective.1.abs().max(1.0),
-        "the dynamic design did not start at the static design: {:?} vs {:?}",
+        "the dynamic design's reference is not the static design: {:?} vs {:?}",
         dd.objective,
         d.objective
     );
-    assert!(dd.objective.1 <= dd.objective.0 + 1e-2, "objective {:?}", dd.objective);
+    assert!(dd.objective.1 < dd.objective.0, "objective {:?}", dd.objective);
     assert!(
-        worst(&dd.peak_ratio) <= worst(&d.peak_ratio) * (1.0 + 1e-2),
+        worst(&dd.peak_ratio) < worst(&d.peak_ratio),
         "dynamic worst ratio {} vs static {}",
         worst(&dd.peak_ratio),
         worst(&d.peak_ratio)
     );
+    // Every closed-loop pole keeps the verdicts' damping floor at the design speeds.
+    let cl = eigenvalue_sweep_with(&ex.rotor, &act, Some(&ctl), &opts.speeds_hz).unwrap();
+    let zeta = cl
+        .iter()
+        .flatten()
+        .map(|l| -l.re / l.norm())
+        .fold(f64::INFINITY, f64::min);
+    assert!(zeta >= 0.005 * (1.0 - 1e-9), "least closed-loop damping {zeta}");
     // The independently assembled closed loop gives the ratios the design reports (both are
     // one complex solve per speed of the same closed loop in different coordinates: 1e-8).
-    let ctl = Controller::Dynamic(Box::new(dd.controller.clone().expect("a dynamic controller")));
-    let open = unbalance_response_with(&ex.rotor, &act, None, &ex.runner, &opts.speeds_hz, &NoProgress).unwrap();
-    let closed = unbalance_response_with(&ex.rotor, &act, Some(&ctl), &ex.runner, &opts.speeds_hz, &NoProgress).unwrap();
+    let open =
+        unbalance_response_with(&ex.rotor, &act, None, &ex.runner, &opts.speeds_hz, &NoProgress).unwrap();
+    let closed = unbalance_response_with(
+        &ex.rotor,
+        &act,
+        Some(&ctl),
+        &ex.runner,
+        &opts.speeds_hz,
+        &NoProgress,
+    )
+    .unwrap();
     for (o, (ix, iy)) in [(6, 7), (8, 9), (0, 1)].into_iter().enumerate() {
         let r = pair_peak(&closed, ix, iy) / pair_peak(&open, ix, iy);
         assert!(
@@ -167,7 +184,11 @@ fn dynamic_controller_over_the_run_up_is_at_least_as_good_as_the_static_gain() {
         .iter()
         .map(|u| u[0].norm().max(u[1].norm()))
         .fold(0.0, f64::max);
-    assert!((vmax - dd.max_voltage_v).abs() <= 1e-8 * vmax, "|U| {vmax} vs {}", dd.max_voltage_v);
+    assert!(
+        (vmax - dd.max_voltage_v).abs() <= 1e-8 * vmax,
+        "|U| {vmax} vs {}",
+        dd.max_voltage_v
+    );
     assert!(vmax <= opts.voltage_limit_v * (1.0 + 1e-9), "|U_V| = {vmax} V");
     // Stable at every 0.5 Hz, and the MIMO disk margin (adaptive grid) above the floor at every
     // 5 Hz of 0.5–250 Hz.

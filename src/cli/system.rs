@@ -1092,7 +1092,10 @@ fn export(a: ExportArgs) -> anyhow::Result<()> {
                         .iter()
                         .map(|k| faer::Mat::from_fn(k.nrows(), k.ncols(), |i, j| 0.0 - k[(i, j)]))
                         .collect();
-                    let inputs: Vec<String> = hydrorotor::system::Measured::NAMES.iter().map(|n| n.to_string()).collect();
+                    let inputs: Vec<String> = hydrorotor::system::Measured::NAMES
+                        .iter()
+                        .map(|n| n.to_string())
+                        .collect();
                     let outputs: Vec<String> = OUTPUT_NAMES.iter().map(|n| n.to_string()).collect();
                     hydrorotor::lti::c_code::schedule_to_c(
                         &s.speeds_hz,

@@ -6,9 +6,9 @@
 use super::common::progress;
 use super::system::{load_gain, load_model, DesignArgs};
 use hydrorotor::system::control::{GainStructure, StaticGain};
+use hydrorotor::system::controller::Controller;
 use hydrorotor::system::coupled::{node_outputs, CoupledSystem, Measured};
 use hydrorotor::system::margins::{loop_margins_with, MarginGrid};
-use hydrorotor::system::controller::Controller;
 use hydrorotor::system::range::{
     design_dynamic_over_speeds, design_over_speeds, Feedback, RangeDesign, RangeOptions,
 };
@@ -129,7 +129,8 @@ pub(super) fn design(a: &DesignArgs, check_speeds: &[f64]) -> anyhow::Result<()>
     }
     if a.controller_states > 0 {
         let pb = progress((2 * opts.max_iterations) as u64, "dynamic controller");
-        let dd = design_dynamic_over_speeds(&ex.rotor, &act, &pairs, &opts, a.controller_states, &d.gain, &pb)?;
+        let dd =
+            design_dynamic_over_speeds(&ex.rotor, &act, &pairs, &opts, a.controller_states, &d.gain, &pb)?;
         pb.finish();
         print_design(
             &format!(

@@ -55,12 +55,6 @@ use crate::rotor::RotorModel;
 use faer::Mat;
 use problem::{build, Problem};
 
-const TAU: f64 = 2.0 * std::f64::consts::PI;
-/// Exponent of the smooth maximum of the response ratios.
-const P_RATIO: f64 = 16.0;
-/// Exponent of the smooth maxima of the constraints.
-const Q_CON: f64 = 64.0;
-
 /// What the controller measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Feedback {
@@ -127,7 +121,6 @@ impl RangeOptions {
     }
 }
 
-
 /// Result of a range design.
 #[derive(Debug, Clone)]
 pub struct RangeDesign {
@@ -175,8 +168,15 @@ fn finish(
     } else {
         // u = −K_yy y − K_yc x_c, ẋ_c = −K_cy y − K_cc x_c.
         let nc = pb.nc;
-        let neg = |r0: usize, c0: usize, nr: usize, ncol: usize| Mat::from_fn(nr, ncol, |i, j| -k[(r0 + i, c0 + j)]);
-        let sys = StateSpace::new(neg(2, p, nc, nc), neg(2, 0, nc, p), neg(0, p, 2, nc), neg(0, 0, 2, p))?;
+        let neg = |r0: usize, c0: usize, nr: usize, ncol: usize| {
+            Mat::from_fn(nr, ncol, |i, j| -k[(r0 + i, c0 + j)])
+        };
+        let sys = StateSpace::new(
+            neg(2, p, nc, nc),
+            neg(2, 0, nc, p),
+            neg(0, p, 2, nc),
+            neg(0, 0, 2, p),
+        )?;
         Some(DynamicController::new(sys)?)
     };
     Ok(RangeDesign {
@@ -220,7 +220,7 @@ pub fn design_over_speeds(
     let f0 = pb.eval(&x)?.f;
     let mut iterations = 0;
     for tau in [1e-1, 1e-2, 1e-3] {
-        let (xn, it) = optimise::bfgs(&pb, x, tau, opts.max_iterations, progress)?;
+        let (xn, it) = optimise::bfgs(&pb, x, tau, opts.max_iterations, 1, progress)?;
         x = xn;
         iterations += it;
     }
@@ -258,7 +258,7 @@ pub fn design_dynamic_over_speeds(
         ));
     }
     super::coupled::check_compatible(rotor, actuator, pair_outputs)?;
-    let (pb, names) = build(rotor, actuator, pair_outputs, opts, n_states)?;
+    let (mut pb, names) = build(rotor, actuator, pair_outputs, opts, n_states)?;
     let p = pb.p_plant;
     if start.nrows() != 2 || start.ncols() != p {
         return Err(Error::invalid(
@@ -266,26 +266,60 @@ pub fn design_dynamic_over_speeds(
             format!("is {}×{}, expected 2×{p}", start.nrows(), start.ncols()),
         ));
     }
-    // K_yy = the static gain, K_cc = w₀ I, K_yc = 0, K_cy small: the controller's states are
-    // stable, see the measurements and do not act, so the start is the static design.
+    // The static design embedded: K_yy = the static gain, K_cc = w₀ I, K_yc = K_cy = 0 — the
+    // controller's states are stable and neither see nor act. It is a saddle of the objective
+    // (the response depends on K_yc and K_cy only through their product), so BFGS starts from it
+    // with both coupling blocks perturbed by ε (the product's effect is ε² against the static
+    // gain's x ~ 5e-2), and the result is kept only if it beats the embedded static design.
     let mut k0 = Mat::<f64>::zeros(2 + n_states, p + n_states);
     for i in 0..2 {
         for j in 0..p {
             k0[(i, j)] = start[(i, j)];
         }
     }
-    let mut x = pb.to_x(&k0);
+    let mut x_static = pb.to_x(&k0);
     for (q, &(i, j)) in pb.free.iter().enumerate() {
         if i >= 2 && j >= p {
-            x[q] = if i - 2 == j - p { 1.0 } else { 0.0 };
-        } else if i >= 2 {
-            x[q] = 1e-3 * (1.0 + q as f64).sin();
+            x_static[q] = if i - 2 == j - p { 1.0 } else { 0.0 };
         }
     }
-    let f0 = pb.eval(&x)?.f;
-    let (x, iterations) = optimise::bfgs(&pb, x, 1e-3, 2 * opts.max_iterations, progress)?;
-    finish(&pb, &x, opts, names, iterations, f0)
+    let f_static = pb.eval(&x_static)?.f;
+    // Every closed-loop pole decays at least at σ = min(1e-3 w₀, half the static design's
+    // slowest decay): the controller's states stay off the imaginary axis between design speeds.
+    let slowest = -pb.max_re(&pb.gain(&x_static))?;
+    pb.decay_floor = (1e-3 * pb.w0).min(0.5 * slowest).max(0.0);
+    let mut eps = DYNAMIC_START_COUPLING;
+    let mut best: Option<(Vec<f64>, f64)> = None;
+    let mut iterations = 0;
+    while eps > 1e-4 {
+        let mut x = x_static.clone();
+        for (q, &(i, j)) in pb.free.iter().enumerate() {
+            if i < 2 && j >= p {
+                x[q] = eps * (1.0 + q as f64).cos();
+            } else if i >= 2 && j < p {
+                x[q] = eps * (1.0 + q as f64).sin();
+            }
+        }
+        match optimise::bfgs(&pb, x, 1e-3, 2 * opts.max_iterations, 5, progress) {
+            Ok((x, it)) => {
+                iterations += it;
+                let f = pb.eval(&x)?.f;
+                best = Some((x, f));
+                break;
+            }
+            // The perturbed start broke a constraint: a smaller perturbation.
+            Err(_) => eps *= 0.25,
+        }
+    }
+    let x = match best {
+        Some((x, f)) if f < f_static => x,
+        _ => x_static,
+    };
+    finish(&pb, &x, opts, names, iterations, f_static)
 }
+
+/// ε of the dynamic design's start (x units, [`design_dynamic_over_speeds`]).
+const DYNAMIC_START_COUPLING: f64 = 0.02;
 
 #[cfg(test)]
 mod tests {

@@ -11,7 +11,7 @@ use faer::Mat;
 /// infeasible (a constraint violated or the closed loop unstable).
 fn barrier(pb: &Problem, x: &[f64], tau: f64) -> Result<Option<(f64, Vec<f64>)>> {
     let k = pb.gain(x);
-    if pb.max_re(&k)? >= 0.0 {
+    if !pb.admissible(&k)? {
         return Ok(None);
     }
     let e = match pb.eval(x) {
@@ -33,11 +33,15 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// BFGS on the barrier objective from a feasible x; returns the new x and iterations used.
+/// It stops after `max_it` iterations, when no step along the search direction is accepted, or
+/// after `stall` consecutive steps that each improve Φ by less than 1e-9 relative (1 for the
+/// static design; more where the start sits near a saddle, as the dynamic design's does).
 pub(super) fn bfgs(
     pb: &Problem,
     mut x: Vec<f64>,
     tau: f64,
     max_it: usize,
+    stall: usize,
     progress: &dyn Progress,
 ) -> Result<(Vec<f64>, usize)> {
     let n = x.len();
@@ -49,6 +53,7 @@ pub(super) fn bfgs(
     };
     let mut hinv = Mat::<f64>::identity(n, n);
     let mut it = 0;
+    let mut small = 0;
     while it < max_it {
         it += 1;
         progress.inc(1);
@@ -99,7 +104,8 @@ pub(super) fn bfgs(
         x = xn;
         phi = pn;
         g = gn;
-        if rel < 1e-9 {
+        small = if rel < 1e-9 { small + 1 } else { 0 };
+        if small >= stall.max(1) {
             break;
         }
     }

@@ -21,6 +21,7 @@ use faer::Mat;
 use num_complex::Complex64;
 use rayon::prelude::*;
 
+use crate::system::verdict::MIN_DAMPING_RATIO;
 const TAU: f64 = 2.0 * std::f64::consts::PI;
 /// Exponent of the smooth maximum of the response ratios.
 const P_RATIO: f64 = 16.0;
@@ -61,9 +62,13 @@ pub(super) struct Problem {
     /// Controller states n_c (0: static).
     pub(super) nc: usize,
     /// Rate scale of the controller states, rad/s (the design band's middle).
-    w0: f64,
+    pub(super) w0: f64,
     floor: f64,
     umax: f64,
+    /// Closed-loop decay floor σ, 1/s: an iterate whose slowest pole has Re λ > −σ at a design
+    /// speed counts as unstable (0 for the static design; the dynamic design's own states would
+    /// otherwise creep toward s = 0, stable on the design speeds but not between them).
+    pub(super) decay_floor: f64,
 }
 
 /// Value, gradient (over the free entries of K_a) of the three aggregates.
@@ -189,7 +194,9 @@ fn plant_at(
     let pairs = pairs_q
         .iter()
         .map(|[x, y]| {
-            let row = |r: &Vec<f64>| -> Vec<f64> { (0..n).map(|j| if j < fdof { r[j] * t[j] } else { 0.0 }).collect() };
+            let row = |r: &Vec<f64>| -> Vec<f64> {
+                (0..n).map(|j| if j < fdof { r[j] * t[j] } else { 0.0 }).collect()
+            };
             [row(x), row(y)]
         })
         .collect();
@@ -210,7 +217,11 @@ fn augment(sd: SpeedData, nc: usize) -> SpeedData {
         return sd;
     }
     let (n, m, p) = (sd.a.nrows(), sd.b.ncols(), sd.c.nrows());
-    let a = Mat::from_fn(n + nc, n + nc, |i, j| if i < n && j < n { sd.a[(i, j)] } else { 0.0 });
+    let a = Mat::from_fn(
+        n + nc,
+        n + nc,
+        |i, j| if i < n && j < n { sd.a[(i, j)] } else { 0.0 },
+    );
     let b = Mat::from_fn(n + nc, m + nc, |i, j| match (i < n, j < m) {
         (true, true) => sd.b[(i, j)],
         (false, false) if i - n == j - m => 1.0,
@@ -316,6 +327,10 @@ pub(super) fn build(
         v.dedup();
         v
     };
+    let band = opts
+        .speeds_hz
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), s| (l.min(*s), h.max(*s)));
     let base = crate::lti::freq_response::log_space_hz(0.1, 1e4, opts.margin_grid_points)?;
     let margins: Vec<MarginData> = m_idx
         .par_iter()
@@ -323,6 +338,23 @@ pub(super) fn build(
             let sd = &plants[k];
             let sys = StateSpace::new(sd.a.clone(), sd.b.clone(), sd.c.clone(), Mat::zeros(p_plant, 2))?;
             let mut freqs = base.clone();
+            if nc > 0 {
+                // The controller's own poles move with its gain, where no plant pole draws grid
+                // points: it learns resonators at the critical speeds (lightly damped closed-loop
+                // poles whose sensitivity peak is ~2ζ wide) and may creep toward s = 0. So DC,
+                // 1e-4…0.1 Hz and a band of 0.5 % steps over the design speeds (½ lo … 2 hi) join
+                // the grid; with closed-loop ζ ≥ MIN_DAMPING_RATIO (0.5 %) no such peak falls
+                // between two points.
+                freqs.push(0.0);
+                freqs.extend(crate::lti::freq_response::log_space_hz(1e-4, 0.1, 12)?);
+                let (flo, fhi) = (0.5 * band.0.max(0.2), 2.0 * band.1);
+                let n = ((fhi / flo).ln() / 0.005).ceil() as usize + 1;
+                freqs.extend(crate::lti::freq_response::log_space_hz(
+                    flo,
+                    fhi,
+                    n.clamp(2, 4000),
+                )?);
+            }
             for l in sys.poles()? {
                 let fh = l.im / TAU;
                 if fh > 0.1 && fh < 1e4 {
@@ -341,11 +373,7 @@ pub(super) fn build(
             })
         })
         .collect::<Result<_>>()?;
-    let (lo, hi) = opts
-        .speeds_hz
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(l, h), s| (l.min(*s), h.max(*s)));
-    let w0 = TAU * (0.5 * (lo + hi)).max(1.0);
+    let w0 = TAU * (0.5 * (band.0 + band.1)).max(1.0);
     Ok((
         Problem {
             speeds: plants.into_iter().map(|sd| augment(sd, nc)).collect(),
@@ -358,6 +386,7 @@ pub(super) fn build(
             w0,
             floor: opts.disk_margin_floor,
             umax: opts.voltage_limit_v,
+            decay_floor: 0.0,
         },
         names,
     ))
@@ -431,7 +460,10 @@ impl Problem {
 
     /// x of a gain K_a (its free entries, scaled).
     pub(super) fn to_x(&self, k: &Mat<f64>) -> Vec<f64> {
-        self.free.iter().map(|&(i, j)| k[(i, j)] / self.dk(i, j)).collect()
+        self.free
+            .iter()
+            .map(|&(i, j)| k[(i, j)] / self.dk(i, j))
+            .collect()
     }
 
     fn loop_gain(&self, k: &Mat<f64>, omega: f64) -> LoopGain {
@@ -463,6 +495,27 @@ impl Problem {
     }
 
     /// Largest Re λ of A_a − B_a K_a C_a over the design speeds.
+    /// Whether the closed loop with gain `k` is admissible at every design speed: every pole has
+    /// Re λ < −decay_floor and, for a dynamic controller, damping ζ = −Re λ/|λ| ≥
+    /// [`MIN_DAMPING_RATIO`] (the verdicts' floor; a learned resonator below it would also slip
+    /// between the margin grid's points).
+    pub(super) fn admissible(&self, k: &Mat<f64>) -> Result<bool> {
+        let ok: Vec<bool> = self
+            .speeds
+            .par_iter()
+            .map(|sd| -> Result<bool> {
+                let acl = &sd.a - &sd.b * (k * &sd.c);
+                let ev = acl
+                    .eigenvalues()
+                    .map_err(|e| Error::numerical("closed-loop eigenvalues", format!("{e:?}")))?;
+                Ok(ev.iter().all(|l| {
+                    l.re < -self.decay_floor && (self.nc == 0 || -l.re >= MIN_DAMPING_RATIO * l.norm())
+                }))
+            })
+            .collect::<Result<_>>()?;
+        Ok(ok.into_iter().all(|b| b))
+    }
+
     pub(super) fn max_re(&self, k: &Mat<f64>) -> Result<f64> {
         let v: Vec<f64> = self
             .speeds
@@ -601,7 +654,8 @@ impl Problem {
                         s_full[0][0] * v[0] + s_full[0][1] * v[1],
                         s_full[1][0] * v[0] + s_full[1][1] * v[1],
                     ];
-                    let bvec: Vec<Complex64> = (0..p).map(|j| h[(j, 0)] * sv2[0] + h[(j, 1)] * sv2[1]).collect();
+                    let bvec: Vec<Complex64> =
+                        (0..p).map(|j| h[(j, 0)] * sv2[0] + h[(j, 1)] * sv2[1]).collect();
                     // Dynamic part: α = aᴴ K_yc R, β = R K_cy b.
                     let alpha: Vec<Complex64> = (0..self.nc)
                         .map(|c| a[0].conj() * lg.kyc_r[(0, c)] + a[1].conj() * lg.kyc_r[(1, c)])
@@ -715,6 +769,7 @@ mod tests {
             w0: 1.0,
             floor: 0.5,
             umax: 1.0,
+            decay_floor: 0.0,
         };
         let k = Mat::from_fn(2 + nc, p + nc, |i, j| {
             let v = ((3 * i + 7 * j) as f64 * 0.37).sin();
@@ -724,8 +779,16 @@ mod tests {
                 v
             }
         });
-        let neg = |r0: usize, c0: usize, nr: usize, ncol: usize| Mat::from_fn(nr, ncol, |i, j| -k[(r0 + i, c0 + j)]);
-        let sys = StateSpace::new(neg(2, p, nc, nc), neg(2, 0, nc, p), neg(0, p, 2, nc), neg(0, 0, 2, p)).unwrap();
+        let neg = |r0: usize, c0: usize, nr: usize, ncol: usize| {
+            Mat::from_fn(nr, ncol, |i, j| -k[(r0 + i, c0 + j)])
+        };
+        let sys = StateSpace::new(
+            neg(2, p, nc, nc),
+            neg(2, 0, nc, p),
+            neg(0, p, 2, nc),
+            neg(0, 0, 2, p),
+        )
+        .unwrap();
         let freqs = [0.3, 2.0, 6.4, 50.0];
         let fr = crate::lti::freq_response::FreqResponseEvaluator::new(&sys)
             .eval_hz(&freqs)
