@@ -248,7 +248,7 @@ pub fn design_dynamic_over_speeds(
         return Err(Error::out_of_range(
             "controller states",
             n_states as f64,
-            &format!("1 to {MAX_CONTROLLER_STATES}"),
+            format!("1 to {MAX_CONTROLLER_STATES}"),
         ));
     }
     if opts.feedback == Feedback::FullState {
