@@ -33,12 +33,15 @@
 //!
 //! **Dynamic controllers.** [`design_dynamic_over_speeds`] designs `ẋ_c = A_k x_c + B_k y`,
 //! `u = C_k x_c + D_k y` with n_c states by the same method: the controller is a static gain on
-//! the plant augmented with n_c integrators ([`problem`] module docs), so the objective, the
-//! constraints and their exact gradients are those above with (A_a, B_a, C_a); the disk margin
-//! uses the controller's `K(iω)` at the plant input. It starts from a static range design with
-//! the controller states decoupled (`C_k = 0`, `A_k = −w₀ I`, `B_k` small), where it achieves
-//! exactly what the static gain achieves, and every accepted BFGS step lowers the barrier
-//! objective: the dynamic design is never worse than its static start on that objective.
+//! the plant augmented with n_c integrators (the private `problem` submodule), so the objective,
+//! the constraints and their exact gradients are those above with (A_a, B_a, C_a); the disk
+//! margin uses the controller's `K(iω)` at the plant input. The static range design embedded
+//! (`C_k = B_k = 0`, `A_k = −w₀ I`) is a saddle of the objective, so BFGS starts with `B_k` and
+//! `C_k` perturbed, and the result is kept only if it beats the static design's objective
+//! (otherwise the embedded static design is returned): never worse than its static start.
+//! Two admissibility conditions join stability: every closed-loop pole has Re λ < −σ and
+//! ζ ≥ [`crate::system::verdict::MIN_DAMPING_RATIO`], and the margin grid adds DC, 1e-4–0.1 Hz
+//! and a 0.5 % band over the design speeds, where the controller's own resonances go.
 //! Controller states are scaled as volts, rates by w₀ = 2π × the middle of the speed range.
 
 mod optimise;
@@ -58,7 +61,7 @@ use problem::{build, Problem};
 /// What the controller measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Feedback {
-    /// The six signals at the actuator ([`Measured`]), with this structure.
+    /// The six signals at the actuator ([`crate::system::Measured`]), with this structure.
     Output(GainStructure),
     /// Every state of z (eq. 25): the full-state reference bound.
     FullState,
