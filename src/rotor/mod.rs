@@ -12,11 +12,14 @@
 //!   between the dense and the sparse path.
 //! - [`ross`]: ROSS 2.x rotor files read into the FE form; the actuator as a ROSS bearing.
 //! - [`table`]: interpolation of bearing coefficient tables in speed.
-//! - [`reduction`]: Ritz reduction to a few modes (optionally with static correction).
+//! - [`reduction`]: Ritz reduction to a few modes (optionally with static correction);
+//!   [`craig_bampton`]: Craig–Bampton reduction of a large sparse rotor (actuator node kept)
+//!   for the coupled system, with the accuracy check of its lowest modes.
 
 pub mod banded;
 pub mod builder;
 pub mod campbell;
+pub mod craig_bampton;
 pub mod critical;
 pub mod fe;
 pub mod file;

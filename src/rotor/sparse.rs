@@ -178,6 +178,44 @@ impl SparseRotor {
         )
     }
 
+    /// Every stored entry as `(row, column, [m, d, g, q])` (the values of M, D, G and Q on the
+    /// common pattern, zeros included), column by column.
+    pub fn for_each_entry(&self, mut visit: impl FnMut(usize, usize, [f64; 4])) {
+        for j in 0..self.n {
+            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
+                visit(
+                    self.row_idx[p],
+                    j,
+                    [self.mass[p], self.damping[p], self.gyroscopic[p], self.stiffness[p]],
+                );
+            }
+        }
+    }
+
+    /// The same model with one more speed-dependent term (a support added at some
+    /// coordinates, e.g. the actuator's stiffness c_L at J_L); the pattern grows by its block.
+    pub fn with_speed_term(&self, term: SpeedTerm) -> Result<SparseRotor> {
+        let mut t = Triplets::default();
+        self.for_each_entry(|i, j, v| {
+            for (part, x) in [Part::Mass, Part::Damping, Part::Gyroscopic, Part::Stiffness]
+                .into_iter()
+                .zip(v)
+            {
+                t.add(part, i, j, x);
+            }
+        });
+        let mut terms = self.speed_terms.clone();
+        terms.push(term);
+        SparseRotor::from_triplets(
+            self.n,
+            t,
+            self.bearing_jacobian.clone(),
+            self.unbalance.clone(),
+            self.dof_names.clone(),
+            terms,
+        )
+    }
+
     /// The dense form (refused by the size guard when the four f×f matrices would not fit).
     pub fn to_dense(&self) -> Result<RotorModel> {
         let f = self.n;
@@ -555,6 +593,31 @@ impl<'a> ZSolver<'a> {
         speed_rad_s: f64,
         what: &str,
     ) -> Result<()> {
+        self.factor_into_plus(slot, s, speed_rad_s, &[], what)
+    }
+
+    /// As [`ZSolver::factor_into`] with `extra` entries `(row, column, value)` added to Z(s)
+    /// before the factorisation (a frequency-dependent support, e.g. the actuator's impedance
+    /// J_Lᵀ Z_act(s) J_L). Each entry must lie on the pattern (build the model with
+    /// [`SparseRotor::with_speed_term`] to include a block); an entry off it is an error.
+    pub fn factor_into_plus<'s>(
+        &'s self,
+        slot: &mut Option<ZFactor<'s>>,
+        s: Complex64,
+        speed_rad_s: f64,
+        extra: &[(usize, usize, Complex64)],
+        what: &str,
+    ) -> Result<()> {
+        let mut positions = Vec::with_capacity(extra.len());
+        for &(i, j, v) in extra {
+            let p = (i < self.model.n && j < self.model.n)
+                .then(|| self.model.position(i, j))
+                .flatten()
+                .ok_or_else(|| {
+                    Error::invalid(what, format!("added entry ({i}, {j}) is not on the sparse pattern"))
+                })?;
+            positions.push((p, v));
+        }
         match &self.kind {
             ZKind::Band { plan, slots } => {
                 let mut lu = match slot.take() {
@@ -564,6 +627,9 @@ impl<'a> ZSolver<'a> {
                 lu.clear();
                 self.model
                     .dynamic_stiffness_scatter(s, speed_rad_s, slots, lu.storage_mut());
+                for &(p, v) in &positions {
+                    lu.storage_mut()[slots[p]] += v;
+                }
                 lu.factor().map_err(|j| {
                     Self::singular(what, s, speed_rad_s, format!("zero pivot in banded column {j}"))
                 })?;
@@ -573,10 +639,11 @@ impl<'a> ZSolver<'a> {
                 symbolic,
                 lu_symbolic,
             } => {
-                let z = SparseColMat::new(
-                    symbolic.clone(),
-                    self.model.dynamic_stiffness_values(s, speed_rad_s),
-                );
+                let mut values = self.model.dynamic_stiffness_values(s, speed_rad_s);
+                for &(p, v) in &positions {
+                    values[p] += v;
+                }
+                let z = SparseColMat::new(symbolic.clone(), values);
                 let lu = Lu::try_new_with_symbolic(lu_symbolic.clone(), z.as_ref())
                     .map_err(|e| Self::singular(what, s, speed_rad_s, format!("{e:?}")))?;
                 *slot = Some(ZFactor::General(Box::new(lu)));

@@ -6,6 +6,8 @@
 //!   at a speed for the closed-loop analyses.
 //! - [`example`]: the default rotor of Fig. 9 (full and two-mode).
 //! - [`margins`]: gain, phase and disk margins of the control loop at the valve inputs.
+//! - [`sparse_response`]: the exact unbalance response with a large sparse rotor (the actuator
+//!   as its frequency-dependent support, one sparse LU per speed).
 //! - [`support`]: the actuator as a frequency-dependent bearing, k(ω) and c(ω), passive or
 //!   under a gain.
 //! - [`verdict`]: the checks after any design (cost change, gain/phase/disk margins, passive
@@ -22,6 +24,7 @@ pub mod range;
 pub mod response;
 pub mod runup;
 pub mod schedule;
+pub mod sparse_response;
 pub mod support;
 pub mod uncertainty;
 pub mod verdict;
