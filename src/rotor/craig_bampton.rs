@@ -98,13 +98,25 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// Rayleigh–Ritz on span{Re v, Im v} of the Krylov shapes: M-orthonormal Ritz vectors of
 /// (M, Q), ascending, with their eigenvalues ω².
-fn rayleigh_ritz(m: &Entries, q: &Entries, shapes: &[Vec<Complex64>], ni: usize) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+fn rayleigh_ritz(
+    m: &Entries,
+    q: &Entries,
+    shapes: &[Vec<Complex64>],
+    ni: usize,
+) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
     let mut cols: Vec<Vec<f64>> = Vec::new();
     let mut mv = vec![0.0; ni];
     for s in shapes {
         // rotate so that the largest entry is real: a simple mode is then (nearly) real
-        let big = s.iter().fold(Complex64::new(0.0, 0.0), |a, &b| if b.norm() > a.norm() { b } else { a });
-        let ph = if big.norm() > 0.0 { big.conj() / big.norm() } else { Complex64::new(1.0, 0.0) };
+        let big = s.iter().fold(
+            Complex64::new(0.0, 0.0),
+            |a, &b| if b.norm() > a.norm() { b } else { a },
+        );
+        let ph = if big.norm() > 0.0 {
+            big.conj() / big.norm()
+        } else {
+            Complex64::new(1.0, 0.0)
+        };
         for part in 0..2 {
             let mut v: Vec<f64> = s
                 .iter()
@@ -141,7 +153,10 @@ fn rayleigh_ritz(m: &Entries, q: &Entries, shapes: &[Vec<Complex64>], ni: usize)
     }
     let p = cols.len();
     if p == 0 {
-        return Err(Error::numerical("Craig–Bampton reduction", "no fixed-interface mode found"));
+        return Err(Error::numerical(
+            "Craig–Bampton reduction",
+            "no fixed-interface mode found",
+        ));
     }
     let mut qv = vec![vec![0.0; ni]; p];
     for (c, out) in cols.iter().zip(qv.iter_mut()) {
@@ -149,7 +164,10 @@ fn rayleigh_ritz(m: &Entries, q: &Entries, shapes: &[Vec<Complex64>], ni: usize)
     }
     let kr = Mat::<f64>::from_fn(p, p, |i, j| 0.5 * (dot(&cols[i], &qv[j]) + dot(&cols[j], &qv[i])));
     let evd = kr.self_adjoint_eigen(Side::Lower).map_err(|e| {
-        Error::numerical("Craig–Bampton reduction", format!("Rayleigh–Ritz eigen-decomposition failed: {e:?}"))
+        Error::numerical(
+            "Craig–Bampton reduction",
+            format!("Rayleigh–Ritz eigen-decomposition failed: {e:?}"),
+        )
     })?;
     let u = evd.U();
     let vals: Vec<f64> = (0..p).map(|k| evd.S()[k]).collect();
@@ -179,7 +197,10 @@ pub fn craig_bampton_sparse(full: &SparseRotor, modes: CbModes) -> Result<CraigB
     let nb = boundary.len();
     let ni = f - nb;
     if nb == 0 {
-        return Err(Error::invalid("Craig–Bampton reduction", "the bearing Jacobian J_L is all zeros"));
+        return Err(Error::invalid(
+            "Craig–Bampton reduction",
+            "the bearing Jacobian J_L is all zeros",
+        ));
     }
     match modes {
         CbModes::Count(n) if n == 0 || n > ni => {
@@ -213,15 +234,16 @@ pub fn craig_bampton_sparse(full: &SparseRotor, modes: CbModes) -> Result<CraigB
     let mut m_e: Entries = Vec::new();
     let mut q_map: std::collections::HashMap<(usize, usize), f64> = std::collections::HashMap::new();
     let mut k_ib = vec![vec![0.0; ni]; nb];
-    let mut add_q = |i: usize, j: usize, v: f64, q_map: &mut std::collections::HashMap<(usize, usize), f64>| {
-        for (a, b) in [(i, j), (j, i)] {
-            match (bpos[a] == usize::MAX, bpos[b] == usize::MAX) {
-                (true, true) => *q_map.entry((local[a], local[b])).or_insert(0.0) += 0.5 * v,
-                (true, false) => k_ib[bpos[b]][local[a]] += 0.5 * v,
-                _ => {}
+    let mut add_q =
+        |i: usize, j: usize, v: f64, q_map: &mut std::collections::HashMap<(usize, usize), f64>| {
+            for (a, b) in [(i, j), (j, i)] {
+                match (bpos[a] == usize::MAX, bpos[b] == usize::MAX) {
+                    (true, true) => *q_map.entry((local[a], local[b])).or_insert(0.0) += 0.5 * v,
+                    (true, false) => k_ib[bpos[b]][local[a]] += 0.5 * v,
+                    _ => {}
+                }
             }
-        }
-    };
+        };
     full.for_each_entry(|i, j, [m, _, _, q]| {
         if bpos[i] == usize::MAX && bpos[j] == usize::MAX && m != 0.0 {
             t.add(Part::Mass, local[i], local[j], m);
@@ -238,7 +260,10 @@ pub fn craig_bampton_sparse(full: &SparseRotor, modes: CbModes) -> Result<CraigB
             .collect();
         for &a in &rows {
             for &b in &rows {
-                let (ta, tb) = ([term.map[(a, 0)], term.map[(a, 1)]], [term.map[(b, 0)], term.map[(b, 1)]]);
+                let (ta, tb) = (
+                    [term.map[(a, 0)], term.map[(a, 1)]],
+                    [term.map[(b, 0)], term.map[(b, 1)]],
+                );
                 let v = ta[0] * (k[0] * tb[0] + k[1] * tb[1]) + ta[1] * (k[2] * tb[0] + k[3] * tb[1]);
                 if v != 0.0 {
                     add_q(a, b, v, &mut q_map);
@@ -420,7 +445,10 @@ pub fn mode_check(
     speed_hz: f64,
     band_hz: f64,
 ) -> Result<ModeCheck> {
-    let full_s = full.with_speed_term(support_term(full.bearing_jacobian.transpose().to_owned(), support_n_per_m))?;
+    let full_s = full.with_speed_term(support_term(
+        full.bearing_jacobian.transpose().to_owned(),
+        support_n_per_m,
+    ))?;
     let mut red = cb.model.clone();
     red.speed_terms.push(support_term(
         red.bearing_jacobian.transpose().to_owned(),
@@ -445,7 +473,7 @@ pub fn mode_check(
         let r = reduced.get(k).copied().unwrap_or(f64::INFINITY);
         red_hz.push(r);
         let e = if f > 0.0 { (r - f).abs() / f } else { (r - f).abs() };
-        if !(e <= worst.0) {
+        if e > worst.0 || e.is_nan() {
             worst = (e, f);
         }
     }

@@ -186,7 +186,12 @@ impl SparseRotor {
                 visit(
                     self.row_idx[p],
                     j,
-                    [self.mass[p], self.damping[p], self.gyroscopic[p], self.stiffness[p]],
+                    [
+                        self.mass[p],
+                        self.damping[p],
+                        self.gyroscopic[p],
+                        self.stiffness[p],
+                    ],
                 );
             }
         }
@@ -614,7 +619,10 @@ impl<'a> ZSolver<'a> {
                 .then(|| self.model.position(i, j))
                 .flatten()
                 .ok_or_else(|| {
-                    Error::invalid(what, format!("added entry ({i}, {j}) is not on the sparse pattern"))
+                    Error::invalid(
+                        what,
+                        format!("added entry ({i}, {j}) is not on the sparse pattern"),
+                    )
                 })?;
             positions.push((p, v));
         }

@@ -50,7 +50,10 @@ pub fn unbalance_response_sparse(
         if (0..f).all(|c| jl[(r, c)] == 0.0) {
             return Err(Error::invalid(
                 "bearing_jacobian",
-                format!("row {r} ({}) is all zeros: the actuator bearing does not move", ["x_L", "y_L"][r]),
+                format!(
+                    "row {r} ({}) is all zeros: the actuator bearing does not move",
+                    ["x_L", "y_L"][r]
+                ),
             ));
         }
     }
@@ -66,7 +69,10 @@ pub fn unbalance_response_sparse(
         return Err(Error::invalid("coordinate", format!("index {i} >= f = {f}")));
     }
     if let Some(s) = speeds_hz.iter().find(|s| !s.is_finite() || **s < 0.0) {
-        return Err(Error::invalid("rotor speed", format!("{s} Hz must be finite and >= 0")));
+        return Err(Error::invalid(
+            "rotor speed",
+            format!("{s} Hz must be finite and >= 0"),
+        ));
     }
     crate::rotor::size::check_analysis(
         f,
@@ -86,7 +92,9 @@ pub fn unbalance_response_sparse(
         interpolation: Default::default(),
     })?;
     let solver = ZSolver::new(&with_block)?;
-    let bnd: Vec<usize> = (0..f).filter(|&j| jl[(0, j)] != 0.0 || jl[(1, j)] != 0.0).collect();
+    let bnd: Vec<usize> = (0..f)
+        .filter(|&j| jl[(0, j)] != 0.0 || jl[(1, j)] != 0.0)
+        .collect();
     let sparse_rows = |row: &dyn Fn(usize) -> f64| -> Vec<(usize, f64)> {
         (0..f).filter(|&k| row(k) != 0.0).map(|k| (k, row(k))).collect()
     };
@@ -128,7 +136,8 @@ pub fn unbalance_response_sparse(
                 }
                 let row = |r: &[(usize, f64)]| -> C { r.iter().map(|&(k, v)| q[k] * v).sum() };
                 let x = [row(&jl_rows[0]), row(&jl_rows[1])];
-                let dp: [C; 2] = std::array::from_fn(|r| (c_l * x[r] - (za[r][0] * x[0] + za[r][1] * x[1])) / a_s);
+                let dp: [C; 2] =
+                    std::array::from_fn(|r| (c_l * x[r] - (za[r][0] * x[0] + za[r][1] * x[1])) / a_s);
                 let mut out = vec![x[0], x[1], s * x[0], s * x[1], dp[0], dp[1]];
                 let volt = voltages(frozen.as_ref(), &out, s)?;
                 out.extend(extra_rows.iter().map(|r| row(r)));
