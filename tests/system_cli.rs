@@ -672,3 +672,143 @@ fn balanced_ss_export_has_the_same_transfer_functions_and_its_scale() {
         assert!(msg.contains("state_scale") && msg.contains(why), "{msg}");
     }
 }
+
+/// A uniform FE rotor of `n` elements (the example file's 2000 rescaled), written to a file.
+fn uniform_file(n: usize) -> std::path::PathBuf {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/rotor-uniform-2000.toml"
+    ))
+    .unwrap()
+    .replace("actuator_node = 2000", &format!("actuator_node = {n}"))
+    .replace("count = 2000", &format!("count = {n}"))
+    .replace("length_m = 0.00075", &format!("length_m = {:?}", 1.5 / n as f64))
+    .replace("node = 666", &format!("node = {}", n / 3))
+    .replace("node = 1333", &format!("node = {}", 2 * n / 3))
+    .replace("node = 2000", &format!("node = {n}"));
+    let p = tmp(&format!("uniform-{n}.toml"));
+    std::fs::write(&p, src).unwrap();
+    p
+}
+
+fn csv_rows(text: &str) -> Vec<Vec<f64>> {
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+/// Above 400 coordinates (`--reduce auto`) `system unbalance` solves the full model sparse and
+/// exactly: the same table as the full dense coupled model (`--reduce off`) to 1e-9 of the
+/// peak (both exact; CSV keeps 17 digits), and it says which path ran.
+#[test]
+fn large_rotor_unbalance_is_sparse_and_exact() {
+    let rotor = uniform_file(101);
+    let run = |extra: &[&str]| {
+        let out = bin()
+            .args(["system", "unbalance", "--rotor", rotor.to_str().unwrap()])
+            .args(["--speeds-hz", "5,20,55,90,140", "--node", "33"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        (
+            String::from_utf8(out.stdout).unwrap(),
+            String::from_utf8(out.stderr).unwrap(),
+        )
+    };
+    let (sparse, note) = run(&[]);
+    assert!(
+        note.contains("path: sparse exact (408 coordinates, not reduced"),
+        "{note}"
+    );
+    let (dense, note_d) = run(&["--reduce", "off"]);
+    assert!(
+        !note_d.contains("sparse") && !note_d.contains("Craig"),
+        "{note_d}"
+    );
+    let (a, b) = (csv_rows(&sparse), csv_rows(&dense));
+    assert_eq!(a.len(), 5);
+    let peak = b.iter().map(|r| r[5]).fold(0.0, f64::max);
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x[5] - y[5]).abs() < 1e-9 * peak, "{x:?} vs {y:?}");
+    }
+}
+
+/// `system modal` on a large rotor runs on the Craig–Bampton reduction and states its accuracy;
+/// its lowest coupled modes are those of the full model (`--reduce off`) to the stated error
+/// (measured 0.03 % at 195 Hz; here checked below 160 Hz to 0.05 %).
+#[test]
+fn large_rotor_modal_is_reduced_and_stated() {
+    let rotor = uniform_file(101);
+    let run = |extra: &[&str]| {
+        let out = bin()
+            .args([
+                "system",
+                "modal",
+                "--rotor",
+                rotor.to_str().unwrap(),
+                "--speed-hz",
+                "40",
+            ])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        (
+            String::from_utf8(out.stdout).unwrap(),
+            String::from_utf8(out.stderr).unwrap(),
+        )
+    };
+    let (red, note) = run(&[]);
+    assert!(
+        note.contains("rotor reduced by Craig–Bampton to 15 coordinates (from 408")
+            && note.contains("lowest modes within"),
+        "{note}"
+    );
+    let (full, _) = run(&["--reduce", "off"]);
+    let low = |t: &str| {
+        let mut f: Vec<f64> = csv_rows(t)
+            .into_iter()
+            .filter(|r| r[1] > 0.0 && r[2] < 160.0)
+            .map(|r| r[2])
+            .collect();
+        f.sort_by(f64::total_cmp);
+        f
+    };
+    let (a, b) = (low(&red), low(&full));
+    assert_eq!(a.len(), b.len(), "{a:?} vs {b:?}");
+    assert!(a.len() >= 6);
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() < 5e-4 * y, "{x} vs {y}");
+    }
+    // --reduce N keeps N fixed-interface modes; the rows of the table grow with it
+    let (red30, note30) = run(&["--reduce", "30"]);
+    assert!(note30.contains("to 32 coordinates"), "{note30}");
+    assert_eq!(csv_rows(&red30).len(), 2 * 32 + 6);
+    assert_eq!(csv_rows(&red).len(), 2 * 15 + 6);
+}
+
+/// The full dense coupled system of an 8004-coordinate rotor (16 014 states) is refused before
+/// allocation with the memory it would need and the way out.
+#[test]
+fn full_dense_coupled_system_too_large_is_refused() {
+    let out = bin()
+        .args(["system", "modal", "--rotor"])
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/examples/rotor-uniform-2000.toml"
+        ))
+        .args(["--speed-hz", "40", "--reduce", "off"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("coupled system with the full rotor (8004 coordinates, 16014 states")
+            && err.contains("needs about")
+            && err.contains("--reduce auto"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}

@@ -399,12 +399,6 @@ const RENAMED_KEYS: [(&str, &str); 10] = [
     ("damping_ns_m", "damping_n_s_per_m"),
 ];
 
-/// A rotor file (`rotor::load_rotor`, any form) with its notes on stderr (see
-/// [`load_rotor_noting`]); no speeds, so no bearing-table range notes.
-pub fn load_rotor(path: &Path) -> Result<hydrorotor::rotor::RotorModel> {
-    load_rotor_noting(path, &[])
-}
-
 /// The one-line note on stderr of [`load_rotor`] when the rotor file `path` uses old key names.
 pub fn note_renamed_keys(path: &Path) {
     if let Ok(text) = std::fs::read_to_string(path) {

@@ -77,6 +77,233 @@ pub struct ModelArgs {
     /// Actuator parameter file (TOML `[actuator]`); default: Fig. 6 data.
     #[arg(long)]
     actuator: Option<PathBuf>,
+    /// Craig–Bampton reduction of a large rotor file (the actuator node's x, y kept physical):
+    /// `auto` reduces a rotor of more than 400 coordinates (`system unbalance` instead solves
+    /// the full model exactly, one sparse LU per speed), `off` keeps the full dense model
+    /// (refused when it does not fit in memory), `N` keeps N fixed-interface modes.
+    #[arg(long, default_value = "auto", value_parser = parse_reduce)]
+    pub(super) reduce: ReduceArg,
+}
+
+/// `--reduce`: when the coupled system reduces the rotor by Craig–Bampton.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReduceArg {
+    /// Above [`REDUCE_ABOVE_DOF`] coordinates.
+    Auto,
+    /// Never.
+    Off,
+    /// Always, with this many fixed-interface modes.
+    Modes(usize),
+}
+
+fn parse_reduce(s: &str) -> std::result::Result<ReduceArg, String> {
+    match s.trim() {
+        "auto" => Ok(ReduceArg::Auto),
+        "off" | "never" => Ok(ReduceArg::Off),
+        n => match n.parse::<usize>() {
+            Ok(k) if k > 0 => Ok(ReduceArg::Modes(k)),
+            _ => Err(format!("`{s}`: expected auto, off or a number of modes ≥ 1")),
+        },
+    }
+}
+
+/// Rotors with more coordinates than this are reduced (or, for `system unbalance`, solved
+/// sparse) under `--reduce auto`. Measured on the uniform rotor (docs/rotor.md, README "Large
+/// models"): at 404 coordinates the dense coupled eigen-decomposition (814 states) takes
+/// about 1 s and the dense coupled unbalance response about 0.1 s per speed, and both grow
+/// as f³; the reduction itself costs a fraction of a second.
+pub const REDUCE_ABOVE_DOF: usize = 400;
+
+/// The rotor as loaded: a built-in example or a file, held sparse until the path is chosen.
+pub(super) enum FullRotor {
+    Example(ExampleRotor),
+    File(hydrorotor::rotor::SparseRotor),
+}
+
+/// A Craig–Bampton reduction in use, with its accuracy statement.
+pub(super) struct Reduced {
+    pub cb: hydrorotor::rotor::craig_bampton::CraigBampton,
+    pub check: hydrorotor::rotor::craig_bampton::ModeCheck,
+    /// Coordinates of the full model.
+    pub full_dof: usize,
+}
+
+impl Reduced {
+    /// The one-line statement printed with every result of a reduced model.
+    pub fn line(&self) -> String {
+        let c = &self.check;
+        format!(
+            "rotor reduced by Craig–Bampton to {} coordinates (from {}: the actuator node's x, y and {} fixed-interface modes up to {:.1} Hz); lowest modes within {} % of the full model up to {:.1} Hz ({} modes compared at {} Hz on the actuator's c_L; worst at {:.2} Hz); --reduce off for the full model",
+            self.cb.model.n_dof(),
+            self.full_dof,
+            self.cb.n_modes(),
+            self.cb.fixed_interface_hz.last().copied().unwrap_or(0.0),
+            {
+                let pct = 100.0 * c.worst_rel_error;
+                if pct >= 1e-3 {
+                    format!("{pct:.3}")
+                } else {
+                    format!("{pct:.1e}")
+                }
+            },
+            c.band_hz,
+            c.full_hz.len(),
+            c.speed_hz,
+            c.worst_at_hz,
+        )
+    }
+}
+
+/// The coupled system's rotor: the model the dense methods run on, its reduction if any.
+pub(super) struct SysModel {
+    pub ex: ExampleRotor,
+    pub act: ActuatorParams,
+    pub reduced: Option<Reduced>,
+}
+
+impl SysModel {
+    /// The outputs of a node: through the reduction basis for a reduced rotor.
+    pub fn node_outputs(&self, node: usize) -> Result<Vec<OutputRow>> {
+        match &self.reduced {
+            None => node_outputs(&self.ex.rotor, &self.ex.runner, node),
+            Some(r) => ["x", "y", "alpha", "beta"]
+                .iter()
+                .map(|c| {
+                    let name = format!("{c}{node}");
+                    r.cb.row_of(&name)
+                        .map(|row| OutputRow {
+                            name: name.clone(),
+                            row,
+                        })
+                        .ok_or_else(|| {
+                            Error::invalid(
+                                "node",
+                                format!("node {node}: the rotor has no coordinate `{name}`"),
+                            )
+                        })
+                })
+                .collect(),
+        }
+    }
+
+    /// Print the reduction statement: on stdout when the result goes to a file (`to_file`), and
+    /// on stderr with the notes otherwise (stdout then holds the table).
+    pub fn state_reduction(&self, to_file: bool) {
+        if let Some(r) = &self.reduced {
+            if to_file {
+                println!("{}", r.line());
+            } else {
+                super::common::defer_note(r.line());
+            }
+        }
+    }
+}
+
+/// Load `--rotor`: the examples, or a file held sparse (its notes to stderr).
+pub(super) fn load_full(m: &ModelArgs) -> Result<FullRotor> {
+    Ok(match m.rotor.as_str() {
+        "example" => FullRotor::Example(default_rotor_two_mode()?),
+        "example-full" => FullRotor::Example(default_rotor_full()),
+        path => {
+            let p = std::path::Path::new(path);
+            let (sp, notes) = hydrorotor::rotor::load_rotor_sparse_noted(p)?;
+            super::common::print_rotor_notes(p, &notes, &sp.speed_terms, &[]);
+            FullRotor::File(sp)
+        }
+    })
+}
+
+/// Whether `--reduce` reduces a rotor of `f` coordinates.
+pub(super) fn reduces(m: &ModelArgs, f: usize) -> bool {
+    match m.reduce {
+        ReduceArg::Auto => f > REDUCE_ABOVE_DOF,
+        ReduceArg::Off => false,
+        ReduceArg::Modes(_) => true,
+    }
+}
+
+/// The band of the reduction's accuracy statement for analyses up to `top_hz`: twice that,
+/// at least 200 Hz; the fixed-interface modes kept cover four times the band.
+pub fn reduction_band_hz(top_hz: f64) -> f64 {
+    (2.0 * top_hz).max(200.0)
+}
+
+/// The coupled system's rotor for dense methods at speeds up to `top_hz`: the full model, or
+/// its Craig–Bampton reduction (`--reduce`) with the accuracy check at `top_hz`. The full dense
+/// coupled system is refused before allocation when its memory estimate exceeds the machine.
+pub(super) fn prepare(full: FullRotor, m: &ModelArgs, act: ActuatorParams, top_hz: f64) -> Result<SysModel> {
+    use hydrorotor::rotor::craig_bampton::{craig_bampton_sparse, mode_check, CbModes, MAX_COVER_MODES};
+    use hydrorotor::rotor::size;
+    let sp = match full {
+        FullRotor::Example(ex) => {
+            if let ReduceArg::Modes(_) = m.reduce {
+                return Err(Error::invalid(
+                    "--reduce",
+                    "the built-in example rotors are reduced already (example) or small (example-full): use --reduce auto",
+                ));
+            }
+            return Ok(SysModel {
+                ex,
+                act,
+                reduced: None,
+            });
+        }
+        FullRotor::File(sp) => sp,
+    };
+    let f = sp.n_dof();
+    if !reduces(m, f) {
+        // the dense coupled system: 2f + 6 states, its eigen-decomposition and LU copies
+        let bytes = size::dense_model_bytes(f)
+            + size::estimate_bytes(
+                f + 3,
+                0,
+                size::SolverPath::Dense,
+                size::Analysis::Modal { n_modes: 0 },
+            );
+        size::check(
+            &format!(
+                "coupled system with the full rotor ({f} coordinates, {} states; --reduce auto or --reduce N reduces it)",
+                2 * f + 6
+            ),
+            bytes,
+        )?;
+        return Ok(SysModel {
+            ex: ExampleRotor {
+                rotor: sp.to_dense()?,
+                runner: Vec::new(),
+            },
+            act,
+            reduced: None,
+        });
+    }
+    let band = reduction_band_hz(top_hz);
+    let modes = match m.reduce {
+        ReduceArg::Modes(n) => CbModes::Count(n),
+        _ => CbModes::Cover {
+            freq_hz: 4.0 * band,
+            max: MAX_COVER_MODES,
+        },
+    };
+    let cb = craig_bampton_sparse(&sp, modes)?;
+    let check = mode_check(&sp, &cb, act.c_l_n_per_m, top_hz.max(0.0), band)?;
+    Ok(SysModel {
+        ex: ExampleRotor {
+            rotor: cb.model.clone(),
+            runner: Vec::new(),
+        },
+        act,
+        reduced: Some(Reduced {
+            cb,
+            check,
+            full_dof: f,
+        }),
+    })
+}
+
+/// [`load_full`] then [`prepare`] for analyses up to `top_hz`.
+pub(super) fn load_model_at(m: &ModelArgs, top_hz: f64) -> Result<SysModel> {
+    let act = load_actuator(m.actuator.as_ref())?;
+    prepare(load_full(m)?, m, act, top_hz)
 }
 
 #[derive(Debug, Args)]
@@ -373,16 +600,18 @@ pub fn run(cmd: SystemCmd) -> anyhow::Result<()> {
 }
 
 fn ss(a: SsArgs) -> anyhow::Result<()> {
-    let (ex, act) = load_model(&a.model)?;
     let gain = load_gain(a.gain.as_ref())?;
     hydrorotor::error::require_non_negative("--speed-hz", a.speed_hz)?;
     a.output.check()?;
+    let sm = load_model_at(&a.model, a.speed_hz)?;
+    sm.state_reduction(false);
     let extra = match a.node {
-        Some(n) => node_outputs(&ex.rotor, &ex.runner, n)?,
+        Some(n) => sm.node_outputs(n)?,
         None => Vec::new(),
     };
+    let (ex, act) = (&sm.ex, &sm.act);
     let cs =
-        hydrorotor::system::CoupledSystem::new(&ex.rotor, &act, hydrorotor::units::Hz(a.speed_hz), &extra)?;
+        hydrorotor::system::CoupledSystem::new(&ex.rotor, act, hydrorotor::units::Hz(a.speed_hz), &extra)?;
     let sys = cs.plant_with_forces(gain.as_ref().map(|g| &g.gain))?;
     let desc = format!(
         "hydrorotor {} coupled rotor + active chamber system (eq. 25–30), rotor {}, actuator {}, {} Hz, {}",
@@ -403,25 +632,41 @@ fn ss(a: SsArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The rotor and its known physical output rows (the example's runner).
+/// The rotor and its known physical output rows (the example's runner); a large rotor file
+/// reduced as [`load_model_at`] at speed 0, the statement with the notes on stderr.
 pub(super) fn load_model(m: &ModelArgs) -> Result<(ExampleRotor, ActuatorParams)> {
-    let act = load_actuator(m.actuator.as_ref())?;
-    let ex = match m.rotor.as_str() {
-        "example" => default_rotor_two_mode()?,
-        "example-full" => default_rotor_full(),
-        path => ExampleRotor {
-            rotor: super::common::load_rotor(std::path::Path::new(path))?,
-            runner: Vec::new(),
-        },
-    };
-    Ok((ex, act))
+    let sm = load_model_at(m, 0.0)?;
+    sm.state_reduction(false);
+    Ok((sm.ex, sm.act))
+}
+
+/// The outputs `x<N>, y<N>, alpha<N>, beta<N>` of a node of a sparse (FE) rotor, as rows over
+/// its coordinates.
+fn sparse_node_outputs(sp: &hydrorotor::rotor::SparseRotor, node: usize) -> Result<Vec<OutputRow>> {
+    let f = sp.n_dof();
+    ["x", "y", "alpha", "beta"]
+        .iter()
+        .map(|c| {
+            let name = format!("{c}{node}");
+            let i = sp.dof_index(&name).ok_or_else(|| {
+                Error::invalid(
+                    "node",
+                    format!("node {node}: the rotor has no coordinate `{name}`; give the coordinate by index instead"),
+                )
+            })?;
+            Ok(OutputRow {
+                name,
+                row: (0..f).map(|j| if j == i { 1.0 } else { 0.0 }).collect(),
+            })
+        })
+        .collect()
 }
 
 /// The index of `--coordinate`: a name of the rotor's `dof_names` (`x2`, `beta3`) or a 0-based
 /// index below the number of coordinates.
-fn coordinate_index(rotor: &RotorModel, spec: &str) -> Result<usize> {
-    let f = rotor.n_dof();
-    if let Some(i) = rotor.dof_index(spec.trim()) {
+fn coordinate_index(dof_names: &[String], spec: &str) -> Result<usize> {
+    let f = dof_names.len();
+    if let Some(i) = dof_names.iter().position(|n| n == spec.trim()) {
         return Ok(i);
     }
     match spec.trim().parse::<usize>() {
@@ -431,7 +676,7 @@ fn coordinate_index(rotor: &RotorModel, spec: &str) -> Result<usize> {
             format!("{i}: index must be below the number of coordinates {f}"),
         )),
         Err(_) => {
-            let names: Vec<&str> = rotor.dof_names.iter().map(String::as_str).take(12).collect();
+            let names: Vec<&str> = dof_names.iter().map(String::as_str).take(12).collect();
             Err(Error::invalid(
                 "--coordinate",
                 format!(
@@ -456,9 +701,10 @@ pub(super) fn load_controller(p: Option<&PathBuf>) -> Result<Option<Controller>>
 
 fn modal(a: ModalArgs) -> anyhow::Result<()> {
     super::common::check_table_out("--out", a.out.as_deref())?;
-    let (ex, act) = load_model(&a.model)?;
     let ctl = load_controller(a.gain.as_ref())?;
-    let ev = hydrorotor::system::response::eigenvalues_with(&ex.rotor, &act, ctl.as_ref(), a.speed_hz)?;
+    let sm = load_model_at(&a.model, a.speed_hz)?;
+    let ev = hydrorotor::system::response::eigenvalues_with(&sm.ex.rotor, &sm.act, ctl.as_ref(), a.speed_hz)?;
+    sm.state_reduction(a.out.is_some());
     let mut t = CsvTable::new(&["re_per_s", "im_rad_s", "freq_hz", "damping_ratio"]);
     for l in ev {
         let z = if l.norm() > 0.0 { -l.re / l.norm() } else { 1.0 };
@@ -468,29 +714,108 @@ fn modal(a: ModalArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// How `system unbalance` solves: dense on the (possibly reduced) model, or exactly on the
+/// full sparse model.
+enum UnbalancePath {
+    Dense(Box<SysModel>),
+    Sparse(Box<(hydrorotor::rotor::SparseRotor, ActuatorParams)>),
+}
+
+impl UnbalancePath {
+    fn names(&self) -> &[String] {
+        match self {
+            UnbalancePath::Dense(sm) => &sm.ex.rotor.dof_names,
+            UnbalancePath::Sparse(b) => &b.0.dof_names,
+        }
+    }
+
+    /// The response at `speeds` with `extra` outputs; `coordinate` kept (the sparse path keeps
+    /// only it, as index 0).
+    fn solve(
+        &self,
+        ctl: Option<&Controller>,
+        extra: &[OutputRow],
+        coordinate: Option<usize>,
+        speeds: &[f64],
+        pb: &dyn hydrorotor::progress::Progress,
+    ) -> Result<hydrorotor::system::response::UnbalanceResponse> {
+        match self {
+            UnbalancePath::Dense(sm) => {
+                unbalance_response_with(&sm.ex.rotor, &sm.act, ctl, extra, speeds, pb)
+            }
+            UnbalancePath::Sparse(b) => hydrorotor::system::sparse_response::unbalance_response_sparse(
+                &b.0,
+                &b.1,
+                ctl,
+                extra,
+                &coordinate.into_iter().collect::<Vec<_>>(),
+                speeds,
+                pb,
+            ),
+        }
+    }
+
+    /// The column of the kept coordinate in [`UnbalancePath::solve`]'s response.
+    fn coordinate_column(&self, coordinate: usize) -> usize {
+        match self {
+            UnbalancePath::Dense(_) => coordinate,
+            UnbalancePath::Sparse(..) => 0,
+        }
+    }
+}
+
 fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
-    let (ex, act) = load_model(&a.model)?;
     let ctl = load_controller(a.gain.as_ref())?;
     let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz, a.speed_points, "--speed-points")?;
     super::common::check_table_out("--out", a.out.as_deref())?;
     super::common::check_verdict_out(a.verdict.as_deref())?;
     let range = super::common::operating_range("--operating-hz", a.operating_hz.as_deref())?;
+    let act = load_actuator(a.model.actuator.as_ref())?;
+    let path = match load_full(&a.model)? {
+        FullRotor::File(sp) if a.model.reduce == ReduceArg::Auto && sp.n_dof() > REDUCE_ABOVE_DOF => {
+            let line = format!(
+                "path: sparse exact ({} coordinates, not reduced; the actuator as its frequency-dependent support at the bearing, one {} per speed)",
+                sp.n_dof(),
+                match sp.band() {
+                    Some((kl, ku)) => format!("banded LU with {kl} + {ku} diagonals"),
+                    None => "general sparse LU".to_string(),
+                }
+            );
+            if a.out.is_some() {
+                println!("{line}");
+            } else {
+                super::common::defer_note(line);
+            }
+            UnbalancePath::Sparse(Box::new((sp, act)))
+        }
+        full => {
+            let sm = prepare(full, &a.model, act, top_speed(&speeds))?;
+            sm.state_reduction(a.out.is_some());
+            UnbalancePath::Dense(Box::new(sm))
+        }
+    };
     let coordinate = match &a.coordinate {
-        Some(c) => Some(coordinate_index(&ex.rotor, c)?),
+        Some(c) => Some(coordinate_index(path.names(), c)?),
         None => None,
     };
     let (extra, node_mode): (Vec<OutputRow>, bool) = match (coordinate, a.node) {
         (Some(_), None) => (vec![], false),
-        (None, Some(n)) => (node_outputs(&ex.rotor, &ex.runner, n)?, true),
+        (None, Some(n)) => (
+            match &path {
+                UnbalancePath::Dense(sm) => sm.node_outputs(n)?,
+                UnbalancePath::Sparse(b) => sparse_node_outputs(&b.0, n)?,
+            },
+            true,
+        ),
         _ => return Err(Error::invalid("unbalance", "give --coordinate I or --node N").into()),
     };
     let pb = progress(speeds.len() as u64, "unbalance response");
-    let r = unbalance_response_with(&ex.rotor, &act, ctl.as_ref(), &extra, &speeds, &pb)?;
+    let r = path.solve(ctl.as_ref(), &extra, coordinate, &speeds, &pb)?;
     pb.finish_and_clear();
     let mut table = if node_mode {
         r.node_table()
     } else {
-        r.coordinate_table(coordinate.unwrap_or(0))
+        r.coordinate_table(path.coordinate_column(coordinate.unwrap_or(0)))
     }
     .ok_or_else(|| Error::invalid("unbalance", "the response lacks the requested outputs"))?;
     if let Some(path) = &a.membrane {
@@ -530,13 +855,12 @@ fn unbalance(a: UnbalanceArgs) -> anyhow::Result<()> {
             )
         };
         let amp: Vec<f64> = table.rows.iter().map(|r| r[col]).collect();
-        let ci = coordinate.unwrap_or(0);
+        let ci = path.coordinate_column(coordinate.unwrap_or(0));
         let exact = |s: f64| -> hydrorotor::Result<f64> {
-            let r = unbalance_response_with(
-                &ex.rotor,
-                &act,
+            let r = path.solve(
                 ctl.as_ref(),
                 &extra,
+                coordinate,
                 &[s],
                 &hydrorotor::progress::NoProgress,
             )?;
@@ -578,7 +902,9 @@ fn design(a: DesignArgs) -> anyhow::Result<()> {
     if !(a.speed_hz.is_finite() && a.speed_hz >= 0.0 && a.speed_hz <= hydrorotor::limits::MAX_SPEED_HZ) {
         return Err(Error::out_of_range("--speed-hz", a.speed_hz, "must be 0…1e5 Hz").into());
     }
-    let (ex, act) = load_model(&a.model)?;
+    let sm = load_model_at(&a.model, a.speed_hz.max(top_speed(&check_speeds)))?;
+    sm.state_reduction(true);
+    let (ex, act) = (sm.ex, sm.act);
     let mut w = match &a.weights {
         Some(p) => DesignWeights::load(p)?,
         None => DesignWeights::default(),
@@ -857,12 +1183,14 @@ fn runup(a: RunupArgs) -> anyhow::Result<()> {
         )
         .into());
     }
-    let (ex, act) = load_model(&a.model)?;
     let ctl = load_controller(a.gain.as_ref())?;
+    let sm = load_model_at(&a.model, a.from_hz.max(a.to_hz))?;
+    sm.state_reduction(a.out.is_some());
     let extra = match a.node {
-        Some(n) => node_outputs(&ex.rotor, &ex.runner, n)?,
+        Some(n) => sm.node_outputs(n)?,
         None => vec![],
     };
+    let (ex, act) = (sm.ex, sm.act);
     let mut notes = Vec::new();
     let spec = RunUpSpec {
         nonlinear: match a.actuator_model.as_str() {

@@ -4,7 +4,7 @@
 //! (`system::margins`).
 
 use super::common::{load_actuator, progress, write_or_stdout};
-use super::system::{load_model, ModelArgs};
+use super::system::ModelArgs;
 use clap::Args;
 use hydrorotor::actuator::ActuatorParams;
 use hydrorotor::io::CsvTable;
@@ -113,8 +113,19 @@ pub struct SupportArgs {
 pub fn margins(a: MarginsArgs) -> anyhow::Result<()> {
     use hydrorotor::lti::margins::{disk_gain_range, disk_phase_deg, AtFrequency};
     use hydrorotor::system::margins::loop_margins_with;
-    let (ex, act) = load_model(&a.model)?;
     let ctl = hydrorotor::system::controller::Controller::load(&a.gain)?;
+    let top_hz = match &a.speeds_hz {
+        Some(spec) => super::system::top_speed(&super::common::parse_speeds(
+            "--speeds-hz",
+            spec,
+            a.speed_points,
+            "--speed-points",
+        )?),
+        None => a.speed_hz,
+    };
+    let sm = super::system::load_model_at(&a.model, top_hz.max(0.0))?;
+    sm.state_reduction(a.out.is_some());
+    let (ex, act) = (sm.ex, sm.act);
     if !(10..=1_000_000).contains(&a.points) {
         return Err(Error::out_of_range("--points", a.points as f64, "10…1000000").into());
     }

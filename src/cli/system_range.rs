@@ -4,10 +4,10 @@
 //! closed-loop eigenvalues at every check speed.
 
 use super::common::progress;
-use super::system::{load_gain, load_model, DesignArgs};
+use super::system::{load_gain, DesignArgs};
 use hydrorotor::system::control::{GainStructure, StaticGain};
 use hydrorotor::system::controller::Controller;
-use hydrorotor::system::coupled::{node_outputs, CoupledSystem, Measured};
+use hydrorotor::system::coupled::{CoupledSystem, Measured};
 use hydrorotor::system::margins::{loop_margins_with, MarginGrid};
 use hydrorotor::system::range::{
     design_dynamic_over_speeds, design_over_speeds, Feedback, RangeDesign, RangeOptions,
@@ -47,11 +47,16 @@ pub(super) fn design(a: &DesignArgs, check_speeds: &[f64]) -> anyhow::Result<()>
         spec.contains(':').then_some(a.speed_points),
         "--speed-points",
     )?;
-    let (ex, act) = load_model(&a.model)?;
+    let sm = super::system::load_model_at(
+        &a.model,
+        super::system::top_speed(&speeds).max(super::system::top_speed(check_speeds)),
+    )?;
+    sm.state_reduction(true);
     let pairs = match a.node {
-        Some(n) => node_outputs(&ex.rotor, &ex.runner, n)?,
-        None => ex.runner.clone(),
+        Some(n) => sm.node_outputs(n)?,
+        None => sm.ex.runner.clone(),
     };
+    let (ex, act) = (sm.ex, sm.act);
     let structure = a.structure.unwrap_or(GainStructure::Decentralised);
     let opts = RangeOptions {
         speeds_hz: speeds.clone(),
