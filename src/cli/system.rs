@@ -1036,7 +1036,9 @@ fn design_lqg_cmd(a: DesignLqgArgs) -> anyhow::Result<()> {
     if !(a.speed_hz.is_finite() && a.speed_hz >= 0.0 && a.speed_hz <= hydrorotor::limits::MAX_SPEED_HZ) {
         return Err(Error::out_of_range("--speed-hz", a.speed_hz, "must be 0…1e5 Hz").into());
     }
-    let (ex, act) = load_model(&a.model)?;
+    let sm = load_model_at(&a.model, a.speed_hz.max(top_speed(&speeds)))?;
+    sm.state_reduction(a.out.is_some());
+    let (ex, act) = (sm.ex, sm.act);
     let k = design_lqg(
         &ex.rotor,
         &act,
@@ -1095,10 +1097,12 @@ fn design_lqg_cmd(a: DesignLqgArgs) -> anyhow::Result<()> {
 }
 
 fn stability(a: StabilityArgs) -> anyhow::Result<()> {
-    let (ex, act) = load_model(&a.model)?;
     let ctl = load_controller(a.gain.as_ref())?;
     let speeds = super::common::parse_speeds("--speeds-hz", &a.speeds_hz, a.speed_points, "--speed-points")?;
     super::common::check_table_out("--out", a.out.as_deref())?;
+    let sm = load_model_at(&a.model, top_speed(&speeds))?;
+    sm.state_reduction(a.out.is_some());
+    let (ex, act) = (sm.ex, sm.act);
     if let Some(p) = &a.modes_out {
         super::common::check_table_out("--modes-out", Some(p))?;
     }

@@ -321,7 +321,8 @@ pub fn craig_bampton_sparse(full: &SparseRotor, modes: CbModes) -> Result<CraigB
             .unwrap_or(0.0);
         match cover {
             Some((freq_hz, max)) if top_hz < freq_hz && n_req < max && found.len() >= n_req => {
-                n_req = (2 * n_req).min(max);
+                // ×1.5 rather than ×2: the Krylov cost grows faster than the mode count
+                n_req = (n_req + n_req / 2).max(n_req + 4).min(max);
             }
             Some((freq_hz, _)) => {
                 // the fewest modes reaching freq_hz (at least 4)
