@@ -110,13 +110,13 @@ fn pair_peak(r: &UnbalanceResponse, ix: usize, iy: usize) -> f64 {
 
 #[test]
 fn dynamic_controller_over_the_run_up_is_at_least_as_good_as_the_static_gain() {
-    // The dynamic range design (4 states, started from the static range design) on the full
-    // rotor: what it reports is checked against the closed loop that system::dynamic assembles
+    // The dynamic range design (4 states, started from the static range design), for both
+    // goals, on the full rotor: what it reports is checked against the closed loop that system::dynamic assembles
     // on its own (DynamicController::closed_loop, a different code path from the design's
     // augmented static gain), and against the static design it started from.
     use hydrorotor::system::controller::Controller;
     use hydrorotor::system::margins::loop_margins_with;
-    use hydrorotor::system::range::design_dynamic_over_speeds;
+    use hydrorotor::system::range::{design_dynamic_over_speeds, DynamicGoal};
     use hydrorotor::system::response::{eigenvalue_sweep_with, unbalance_response_with};
     let act = ActuatorParams::paper_fig6();
     let ex = default_rotor_full();
@@ -125,93 +125,100 @@ fn dynamic_controller_over_the_run_up_is_at_least_as_good_as_the_static_gain() {
         ..Default::default()
     };
     let d = design_over_speeds(&ex.rotor, &act, &ex.runner, &opts, None, &NoProgress).unwrap();
-    let dd = design_dynamic_over_speeds(&ex.rotor, &act, &ex.runner, &opts, 4, &d.gain, &NoProgress).unwrap();
     let worst = |r: &[f64]| r.iter().copied().fold(0.0, f64::max);
-    let ctl = Controller::Dynamic(Box::new(dd.controller.clone().expect("a dynamic controller")));
-    println!(
-        "static: ratios {:?}, objective {:?}; dynamic (4 states): ratios {:?} at {:?} Hz, objective {:?}, grid disk margin {:.3}, |U| {:.3} V, {} iterations",
-        d.peak_ratio, d.objective, dd.peak_ratio, dd.peak_speed_hz, dd.objective, dd.grid_disk_margin, dd.max_voltage_v, dd.iterations
-    );
-    // Its objective is measured from the embedded static design (the controller's states
-    // neither see nor act), so the reference is the static design's final objective; the
-    // design keeps its BFGS result only if it beats that, and here it must (a 4-state
-    // controller learns a resonator at the bending critical: strictly better, not a fallback).
-    assert!(
-        (dd.objective.0 - d.objective.1).abs() <= 1e-9 * d.objective.1.abs().max(1.0),
-        "the dynamic design's reference is not the static design: {:?} vs {:?}",
-        dd.objective,
-        d.objective
-    );
-    assert!(dd.objective.1 < dd.objective.0, "objective {:?}", dd.objective);
-    assert!(
-        worst(&dd.peak_ratio) < worst(&d.peak_ratio),
-        "dynamic worst ratio {} vs static {}",
-        worst(&dd.peak_ratio),
-        worst(&d.peak_ratio)
-    );
-    // Every closed-loop pole keeps the verdicts' damping floor at the design speeds.
-    let cl = eigenvalue_sweep_with(&ex.rotor, &act, Some(&ctl), &opts.speeds_hz).unwrap();
-    let zeta = cl
-        .iter()
-        .flatten()
-        .map(|l| -l.re / l.norm())
-        .fold(f64::INFINITY, f64::min);
-    assert!(zeta >= 0.005 * (1.0 - 1e-9), "least closed-loop damping {zeta}");
-    // The independently assembled closed loop gives the ratios the design reports (both are
-    // one complex solve per speed of the same closed loop in different coordinates: 1e-8).
-    let open =
-        unbalance_response_with(&ex.rotor, &act, None, &ex.runner, &opts.speeds_hz, &NoProgress).unwrap();
-    let closed = unbalance_response_with(
-        &ex.rotor,
-        &act,
-        Some(&ctl),
-        &ex.runner,
-        &opts.speeds_hz,
-        &NoProgress,
-    )
-    .unwrap();
-    for (o, (ix, iy)) in [(6, 7), (8, 9), (0, 1)].into_iter().enumerate() {
-        let r = pair_peak(&closed, ix, iy) / pair_peak(&open, ix, iy);
-        assert!(
-            (r - dd.peak_ratio[o]).abs() <= 1e-8 * r,
-            "{}: closed loop {r} vs design {}",
-            dd.output_names[o],
-            dd.peak_ratio[o]
+    for goal in [DynamicGoal::EveryPair, DynamicGoal::Worst] {
+        let dd =
+            design_dynamic_over_speeds(&ex.rotor, &act, &ex.runner, &opts, 4, &d.gain, goal, &NoProgress)
+                .unwrap();
+        let ctl = Controller::Dynamic(Box::new(dd.controller.clone().expect("a dynamic controller")));
+        println!(
+            "goal {}: static: ratios {:?}, objective {:?}; dynamic (4 states): ratios {:?} at {:?} Hz, objective {:?}, grid disk margin {:.3}, |U| {:.3} V, {} iterations",
+            goal.as_str(), d.peak_ratio, d.objective, dd.peak_ratio, dd.peak_speed_hz, dd.objective, dd.grid_disk_margin, dd.max_voltage_v, dd.iterations
         );
+        // The design keeps its BFGS result only if it beats the embedded static design by the
+        // goal's measure; here it must (strictly better, not the fallback). EveryPair: every
+        // pair's peak ratio below the static design's; Worst: the worst ratio below.
+        assert!(dd.objective.1 < dd.objective.0, "objective {:?}", dd.objective);
+        match goal {
+            DynamicGoal::EveryPair => {
+                for (o, (r, r0)) in dd.peak_ratio.iter().zip(&d.peak_ratio).enumerate() {
+                    assert!(r < r0, "{}: dynamic {r} vs static {r0}", dd.output_names[o]);
+                }
+            }
+            DynamicGoal::Worst => assert!(
+                worst(&dd.peak_ratio) < worst(&d.peak_ratio),
+                "dynamic worst ratio {} vs static {}",
+                worst(&dd.peak_ratio),
+                worst(&d.peak_ratio)
+            ),
+        }
+        // Every closed-loop pole keeps the verdicts' damping floor at the design speeds.
+        let cl = eigenvalue_sweep_with(&ex.rotor, &act, Some(&ctl), &opts.speeds_hz).unwrap();
+        let zeta = cl
+            .iter()
+            .flatten()
+            .map(|l| -l.re / l.norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(zeta >= 0.005 * (1.0 - 1e-9), "least closed-loop damping {zeta}");
+        // The independently assembled closed loop gives the ratios the design reports (both are
+        // one complex solve per speed of the same closed loop in different coordinates: 1e-8).
+        let open =
+            unbalance_response_with(&ex.rotor, &act, None, &ex.runner, &opts.speeds_hz, &NoProgress).unwrap();
+        let closed = unbalance_response_with(
+            &ex.rotor,
+            &act,
+            Some(&ctl),
+            &ex.runner,
+            &opts.speeds_hz,
+            &NoProgress,
+        )
+        .unwrap();
+        for (o, (ix, iy)) in [(6, 7), (8, 9), (0, 1)].into_iter().enumerate() {
+            let r = pair_peak(&closed, ix, iy) / pair_peak(&open, ix, iy);
+            assert!(
+                (r - dd.peak_ratio[o]).abs() <= 1e-8 * r,
+                "{}: closed loop {r} vs design {}",
+                dd.output_names[o],
+                dd.peak_ratio[o]
+            );
+        }
+        let vmax = closed
+            .voltage
+            .iter()
+            .map(|u| u[0].norm().max(u[1].norm()))
+            .fold(0.0, f64::max);
+        assert!(
+            (vmax - dd.max_voltage_v).abs() <= 1e-8 * vmax,
+            "|U| {vmax} vs {}",
+            dd.max_voltage_v
+        );
+        assert!(vmax <= opts.voltage_limit_v * (1.0 + 1e-9), "|U_V| = {vmax} V");
+        // Stable at every 0.5 Hz, and the MIMO disk margin (adaptive grid) above the floor at every
+        // 5 Hz of 0.5–250 Hz.
+        let fine: Vec<f64> = (1..=500).map(|i| 0.5 * i as f64).collect();
+        let worst_re = eigenvalue_sweep_with(&ex.rotor, &act, Some(&ctl), &fine)
+            .unwrap()
+            .iter()
+            .flatten()
+            .map(|l| l.re)
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(worst_re < 0.0, "unstable: max Re λ = {worst_re}");
+        let check: Vec<f64> = std::iter::once(0.5)
+            .chain((1..=50).map(|i| 5.0 * i as f64))
+            .collect();
+        let dm = check
+            .par_iter()
+            .map(|&s| {
+                loop_margins_with(&ex.rotor, &act, &ctl, s, &MarginGrid::default())
+                    .unwrap()
+                    .mimo_disk_margin
+                    .value
+            })
+            .reduce(|| f64::INFINITY, f64::min);
+        println!(
+            "{}: verified MIMO disk margin ≥ {dm:.3} over 0.5–250 Hz, max Re λ {worst_re:.3e} 1/s",
+            goal.as_str()
+        );
+        assert!(dm >= opts.disk_margin_floor, "disk margin {dm}");
     }
-    let vmax = closed
-        .voltage
-        .iter()
-        .map(|u| u[0].norm().max(u[1].norm()))
-        .fold(0.0, f64::max);
-    assert!(
-        (vmax - dd.max_voltage_v).abs() <= 1e-8 * vmax,
-        "|U| {vmax} vs {}",
-        dd.max_voltage_v
-    );
-    assert!(vmax <= opts.voltage_limit_v * (1.0 + 1e-9), "|U_V| = {vmax} V");
-    // Stable at every 0.5 Hz, and the MIMO disk margin (adaptive grid) above the floor at every
-    // 5 Hz of 0.5–250 Hz.
-    let fine: Vec<f64> = (1..=500).map(|i| 0.5 * i as f64).collect();
-    let worst_re = eigenvalue_sweep_with(&ex.rotor, &act, Some(&ctl), &fine)
-        .unwrap()
-        .iter()
-        .flatten()
-        .map(|l| l.re)
-        .fold(f64::NEG_INFINITY, f64::max);
-    assert!(worst_re < 0.0, "unstable: max Re λ = {worst_re}");
-    let check: Vec<f64> = std::iter::once(0.5)
-        .chain((1..=50).map(|i| 5.0 * i as f64))
-        .collect();
-    let dm = check
-        .par_iter()
-        .map(|&s| {
-            loop_margins_with(&ex.rotor, &act, &ctl, s, &MarginGrid::default())
-                .unwrap()
-                .mimo_disk_margin
-                .value
-        })
-        .reduce(|| f64::INFINITY, f64::min);
-    println!("dynamic: verified MIMO disk margin ≥ {dm:.3} over 0.5–250 Hz, max Re λ {worst_re:.3e} 1/s");
-    assert!(dm >= opts.disk_margin_floor, "disk margin {dm}");
 }

@@ -408,6 +408,12 @@ pub struct DesignArgs {
         conflicts_with = "schedule_points_hz"
     )]
     pub(super) controller_states: usize,
+    /// What the dynamic controller must improve on the static gain: `every-pair` (each output
+    /// pair's peak ratio, measured against the static design's — kept only if every one is
+    /// lower) or `worst` (the worst ratio alone, as the static design; another pair may get
+    /// worse).
+    #[arg(long, value_enum, default_value_t = DynamicGoalArg::EveryPair, requires = "controller_states")]
+    pub(super) dynamic_goal: DynamicGoalArg,
     /// Range design of a gain schedule: one gain per point (Hz, comma-separated, increasing),
     /// each designed over the --speeds-hz speeds nearest to it, interpolated linearly between
     /// the points; written as a schedule file (`[[point]]` tables) that every `--gain` takes.
@@ -1481,4 +1487,22 @@ fn example(a: ExampleArgs) -> anyhow::Result<()> {
     let r: &RotorModel = &ex.rotor;
     write_or_stdout(a.out.as_deref(), &hydrorotor::rotor::to_matrix_toml(r)?)?;
     Ok(())
+}
+
+/// `--dynamic-goal` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum DynamicGoalArg {
+    /// Every output pair's peak no worse than the static gain's.
+    EveryPair,
+    /// The worst peak ratio alone.
+    Worst,
+}
+
+impl From<DynamicGoalArg> for hydrorotor::system::range::DynamicGoal {
+    fn from(g: DynamicGoalArg) -> Self {
+        match g {
+            DynamicGoalArg::EveryPair => hydrorotor::system::range::DynamicGoal::EveryPair,
+            DynamicGoalArg::Worst => hydrorotor::system::range::DynamicGoal::Worst,
+        }
+    }
 }

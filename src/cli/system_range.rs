@@ -134,16 +134,46 @@ pub(super) fn design(a: &DesignArgs, check_speeds: &[f64]) -> anyhow::Result<()>
     }
     if a.controller_states > 0 {
         let pb = progress((2 * opts.max_iterations) as u64, "dynamic controller");
-        let dd =
-            design_dynamic_over_speeds(&ex.rotor, &act, &pairs, &opts, a.controller_states, &d.gain, &pb)?;
+        let goal = a.dynamic_goal.into();
+        let dd = design_dynamic_over_speeds(
+            &ex.rotor,
+            &act,
+            &pairs,
+            &opts,
+            a.controller_states,
+            &d.gain,
+            goal,
+            &pb,
+        )?;
         pb.finish();
         print_design(
             &format!(
-                "dynamic controller, {} states (from the static gain, same constraints)",
-                a.controller_states
+                "dynamic controller, {} states (from the static gain, same constraints, goal {})",
+                a.controller_states,
+                goal.as_str()
             ),
             &dd,
         );
+        let change: Vec<String> = dd
+            .output_names
+            .iter()
+            .zip(dd.peak_ratio.iter().zip(&d.peak_ratio))
+            .map(|(n, (r, r0))| format!("{n} {:.1} % → {:.1} %", 100.0 * r0, 100.0 * r))
+            .collect();
+        if dd
+            .peak_ratio
+            .iter()
+            .zip(&d.peak_ratio)
+            .all(|(r, r0)| (r - r0).abs() <= 1e-9 * r0)
+        {
+            println!(
+                "the dynamic controller found nothing better than the static gain by goal {}: it is the static gain with {} idle states",
+                goal.as_str(),
+                a.controller_states
+            );
+        } else {
+            println!("against the static gain: {}", change.join(", "));
+        }
         let k = dd
             .controller
             .clone()

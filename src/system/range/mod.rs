@@ -67,6 +67,29 @@ pub enum Feedback {
     FullState,
 }
 
+/// What the dynamic range design ([`design_dynamic_over_speeds`]) improves on its static start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DynamicGoal {
+    /// Every output pair: minimise max_o r_o / r_o⁰ (r_o⁰ the static design's peak ratio of
+    /// pair o), so a result below 1 is better than the static gain on every peak; kept only if
+    /// it is (the default: "at least as good" in every output, not only in the worst).
+    #[default]
+    EveryPair,
+    /// The worst ratio alone, the static design's objective: a pair whose ratio is not the
+    /// worst may get worse.
+    Worst,
+}
+
+impl DynamicGoal {
+    /// `every-pair` or `worst`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            DynamicGoal::EveryPair => "every-pair",
+            DynamicGoal::Worst => "worst",
+        }
+    }
+}
+
 /// Settings of a range design.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RangeOptions {
@@ -148,7 +171,9 @@ pub struct RangeDesign {
     pub max_re_per_s: f64,
     /// BFGS iterations used in all.
     pub iterations: usize,
-    /// Objective F at the start and at the end.
+    /// Objective F at the start and at the end. For a dynamic design, F of its goal
+    /// ([`DynamicGoal`]) from the embedded static design to the result: with `EveryPair` the
+    /// ratios are those to the static design's peak ratios, so F starts near ln 1 = 0.
     pub objective: (f64, f64),
 }
 
@@ -244,6 +269,7 @@ pub fn design_dynamic_over_speeds(
     opts: &RangeOptions,
     n_states: usize,
     start: &Mat<f64>,
+    goal: DynamicGoal,
     progress: &dyn Progress,
 ) -> Result<RangeDesign> {
     opts.validate()?;
@@ -286,7 +312,16 @@ pub fn design_dynamic_over_speeds(
             x_static[q] = if i - 2 == j - p { 1.0 } else { 0.0 };
         }
     }
-    let f_static = pb.eval(&x_static)?.f;
+    // EveryPair: each pair's ratio measured against the static design's, by scaling its
+    // normaliser (restored before the result is reported).
+    let peak0 = pb.peak0.clone();
+    let static_ratio = pb.achieved(&pb.gain(&x_static), &opts.speeds_hz)?.peak_ratio;
+    if goal == DynamicGoal::EveryPair {
+        for (p0, r) in pb.peak0.iter_mut().zip(&static_ratio) {
+            *p0 *= r.max(1e-9);
+        }
+    }
+    let f_start = pb.eval(&x_static)?.f;
     // Every closed-loop pole decays at least at σ = min(1e-3 w₀, half the static design's
     // slowest decay): the controller's states stay off the imaginary axis between design speeds.
     let slowest = -pb.max_re(&pb.gain(&x_static))?;
@@ -315,10 +350,29 @@ pub fn design_dynamic_over_speeds(
         }
     }
     let x = match best {
-        Some((x, f)) if f < f_static => x,
+        Some((x, f)) if f < f_start => {
+            // Kept if it beats the static design by the goal's measure, on the true maxima.
+            let r = pb.achieved(&pb.gain(&x), &opts.speeds_hz)?.peak_ratio;
+            let better = match goal {
+                DynamicGoal::EveryPair => r.iter().all(|v| *v < 1.0),
+                DynamicGoal::Worst => {
+                    let w = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+                    w(&r) < w(&static_ratio)
+                }
+            };
+            if better {
+                x
+            } else {
+                x_static
+            }
+        }
         _ => x_static,
     };
-    finish(&pb, &x, opts, names, iterations, f_static)
+    let f_end = pb.eval(&x)?.f;
+    pb.peak0 = peak0;
+    let mut design = finish(&pb, &x, opts, names, iterations, f_start)?;
+    design.objective = (f_start, f_end);
+    Ok(design)
 }
 
 /// ε of the dynamic design's start (x units, [`design_dynamic_over_speeds`]).
