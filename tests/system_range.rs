@@ -116,7 +116,7 @@ fn dynamic_controller_over_the_run_up_is_at_least_as_good_as_the_static_gain() {
     // augmented static gain), and against the static design it started from.
     use hydrorotor::system::controller::Controller;
     use hydrorotor::system::margins::loop_margins_with;
-    use hydrorotor::system::range::{design_dynamic_over_speeds, DynamicGoal};
+    use hydrorotor::system::range::{design_dynamic_over_speeds, DynamicGoal, DynamicOptions};
     use hydrorotor::system::response::{eigenvalue_sweep_with, unbalance_response_with};
     let act = ActuatorParams::paper_fig6();
     let ex = default_rotor_full();
@@ -127,9 +127,16 @@ fn dynamic_controller_over_the_run_up_is_at_least_as_good_as_the_static_gain() {
     let d = design_over_speeds(&ex.rotor, &act, &ex.runner, &opts, None, &NoProgress).unwrap();
     let worst = |r: &[f64]| r.iter().copied().fold(0.0, f64::max);
     for goal in [DynamicGoal::EveryPair, DynamicGoal::Worst] {
-        let dd =
-            design_dynamic_over_speeds(&ex.rotor, &act, &ex.runner, &opts, 4, &d.gain, goal, &NoProgress)
-                .unwrap();
+        let dd = design_dynamic_over_speeds(
+            &ex.rotor,
+            &act,
+            &ex.runner,
+            &opts,
+            DynamicOptions { n_states: 4, goal },
+            &d.gain,
+            &NoProgress,
+        )
+        .unwrap();
         let ctl = Controller::Dynamic(Box::new(dd.controller.clone().expect("a dynamic controller")));
         println!(
             "goal {}: static: ratios {:?}, objective {:?}; dynamic (4 states): ratios {:?} at {:?} Hz, objective {:?}, grid disk margin {:.3}, |U| {:.3} V, {} iterations",

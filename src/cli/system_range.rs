@@ -140,9 +140,11 @@ pub(super) fn design(a: &DesignArgs, check_speeds: &[f64]) -> anyhow::Result<()>
             &act,
             &pairs,
             &opts,
-            a.controller_states,
+            hydrorotor::system::range::DynamicOptions {
+                n_states: a.controller_states,
+                goal,
+            },
             &d.gain,
-            goal,
             &pb,
         )?;
         pb.finish();

@@ -90,6 +90,15 @@ impl DynamicGoal {
     }
 }
 
+/// The dynamic range design's own settings ([`design_dynamic_over_speeds`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DynamicOptions {
+    /// Controller states n_c, 1 to [`MAX_CONTROLLER_STATES`].
+    pub n_states: usize,
+    /// What it must improve on the static start.
+    pub goal: DynamicGoal,
+}
+
 /// Settings of a range design.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RangeOptions {
@@ -267,11 +276,11 @@ pub fn design_dynamic_over_speeds(
     actuator: &ActuatorParams,
     pair_outputs: &[OutputRow],
     opts: &RangeOptions,
-    n_states: usize,
+    dynamic: DynamicOptions,
     start: &Mat<f64>,
-    goal: DynamicGoal,
     progress: &dyn Progress,
 ) -> Result<RangeDesign> {
+    let DynamicOptions { n_states, goal } = dynamic;
     opts.validate()?;
     if !(1..=MAX_CONTROLLER_STATES).contains(&n_states) {
         return Err(Error::out_of_range(
