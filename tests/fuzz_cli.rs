@@ -548,7 +548,15 @@ fn fuzz_cli_seeded() {
         t.max_time.as_secs_f64(),
         t.max_cmd
     );
-    let _ = std::fs::remove_dir_all(&inputs.dir);
+    if t.failures.is_empty() {
+        let _ = std::fs::remove_dir_all(&inputs.dir);
+    } else {
+        // Kept for the post-mortem: each failing run's inputs are in its run<k> directory.
+        println!(
+            "fuzz_cli: inputs of the failing runs kept in {}",
+            inputs.dir.display()
+        );
+    }
     assert!(
         t.failures.is_empty(),
         "{} failing runs:\n{}",

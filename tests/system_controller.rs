@@ -382,5 +382,22 @@ fn controller_files_of_every_kind_load_and_bad_ones_name_the_field() {
         let e = Controller::load(&pb).unwrap_err().to_string();
         assert!(e.contains(want) && e.contains("bad.toml"), "{want}: {e}");
     }
+    // Bad dynamic controllers: an absurd entry of A (the fuzz found −1e308, which made the
+    // run-up's stiff integrator crawl past its 30 s limit) or a pole beyond 2π × 10¹² rad/s is
+    // refused when the file is read, naming the entry or the pole.
+    let good = lqg();
+    let scaled = |i: usize, j: usize, v: f64| {
+        let mut sys = good.sys.clone();
+        sys.a[(i, j)] = v;
+        sys
+    };
+    for (sys, want) in [
+        (scaled(3, 5, -1e308), "A[3][5] = -1e308"),
+        (scaled(0, 0, -1e13), "pole"),
+        (scaled(0, 0, f64::NAN), "A[0][0]"),
+    ] {
+        let e = DynamicController::new(sys).unwrap_err().to_string();
+        assert!(e.contains(want), "{want}: {e}");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

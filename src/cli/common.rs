@@ -104,6 +104,36 @@ pub fn parse_list(what: &str, text: &str) -> Result<Vec<f64>> {
 ///
 /// `A:B:N` is refused: MATLAB and numpy users read it as start:step:stop, so the count is named.
 pub fn parse_speeds(flag: &str, text: &str, count: Option<usize>, count_flag: &str) -> Result<Vec<f64>> {
+    parse_hz(
+        flag,
+        text,
+        count,
+        count_flag,
+        hydrorotor::limits::MAX_SPEED_HZ,
+        "speeds",
+    )
+}
+
+/// As [`parse_speeds`] for frequencies: values up to [`hydrorotor::limits::MAX_FREQ_HZ`].
+pub fn parse_freqs_hz(flag: &str, text: &str, count: Option<usize>, count_flag: &str) -> Result<Vec<f64>> {
+    parse_hz(
+        flag,
+        text,
+        count,
+        count_flag,
+        hydrorotor::limits::MAX_FREQ_HZ,
+        "frequencies",
+    )
+}
+
+fn parse_hz(
+    flag: &str,
+    text: &str,
+    count: Option<usize>,
+    count_flag: &str,
+    max_hz: f64,
+    what: &str,
+) -> Result<Vec<f64>> {
     let bad = |m: &str| {
         hydrorotor::Error::invalid(
             flag,
@@ -151,8 +181,14 @@ pub fn parse_speeds(flag: &str, text: &str, count: Option<usize>, count_flag: &s
         }
         _ => return Err(bad("expected A:B or a list")),
     };
-    if let Some(v) = values.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
-        return Err(bad(&format!("{v} Hz: speeds must be finite and >= 0")));
+    if let Some(v) = values
+        .iter()
+        .find(|v| !(v.is_finite() && **v >= 0.0 && **v <= max_hz))
+    {
+        return Err(bad(&format!(
+            "{v} Hz: {what} must be finite, >= 0 and <= {} Hz",
+            hydrorotor::error::fmt_value(max_hz)
+        )));
     }
     Ok(values)
 }

@@ -313,7 +313,7 @@ pub fn support(a: SupportArgs) -> anyhow::Result<()> {
     use hydrorotor::system::controller::{Controller, Frozen};
     use hydrorotor::system::support::{support_coefficients_with, support_table};
     // The frequencies first: a bad --freqs-hz fails before anything is computed or written.
-    let freqs = super::common::parse_speeds(
+    let freqs = super::common::parse_freqs_hz(
         "--freqs-hz",
         &a.freqs_hz,
         a.freqs_hz.contains(':').then_some(a.points),

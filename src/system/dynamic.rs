@@ -41,6 +41,12 @@ pub struct DynamicController {
     pub sys: StateSpace,
 }
 
+/// Largest |entry| of a controller's A, B and C: products of a few such entries stay finite.
+pub const MAX_STATE_SPACE_ENTRY: f64 = 1e100;
+
+/// Largest |pole| of a controller, rad/s: 2π × [`crate::limits::MAX_FREQ_HZ`].
+pub const MAX_CONTROLLER_POLE_RAD_S: f64 = 2.0 * std::f64::consts::PI * crate::limits::MAX_FREQ_HZ;
+
 impl DynamicController {
     /// Wrap a state space, checking its inputs (6) and outputs (2).
     pub fn new(sys: StateSpace) -> Result<Self> {
@@ -63,14 +69,32 @@ impl DynamicController {
                     let limit = if name == "D" {
                         super::coupled::MAX_GAIN_ENTRY
                     } else {
-                        f64::MAX
+                        MAX_STATE_SPACE_ENTRY
                     };
                     if !(v.is_finite() && v.abs() <= limit) {
                         return Err(Error::invalid(
                             "controller",
-                            format!("{name}[{i}][{j}] = {v:e} is out of range: each entry must be finite (D within ±{:e})", super::coupled::MAX_GAIN_ENTRY),
+                            format!(
+                                "{name}[{i}][{j}] = {v:e} is out of range: each entry must be finite, A, B, C within ±{MAX_STATE_SPACE_ENTRY:e}, D within ±{:e}",
+                                super::coupled::MAX_GAIN_ENTRY
+                            ),
                         ));
                     }
+                }
+            }
+        }
+        if sys.n_states() > 0 {
+            // A pole far beyond any frequency the analyses resolve makes the closed loop
+            // numerically meaningless and the run-up's stiff integrator crawl.
+            for l in sys.poles()? {
+                if !(l.re.is_finite() && l.im.is_finite() && l.norm() <= MAX_CONTROLLER_POLE_RAD_S) {
+                    return Err(Error::invalid(
+                        "controller",
+                        format!(
+                            "has a pole at {l:.3e} rad/s: the poles of A must be finite with |λ| <= {MAX_CONTROLLER_POLE_RAD_S:.3e} rad/s (2π × {:e} Hz)",
+                            crate::limits::MAX_FREQ_HZ
+                        ),
+                    ));
                 }
             }
         }
