@@ -268,3 +268,34 @@ fn banded_and_general_lu_agree() {
         );
     }
 }
+
+/// Critical speeds on the sparse path (Campbell by Krylov–Schur, each crossing refined with the
+/// few modes nearest the trial speed, `critical::modes_near_crossing`) equal those of the dense
+/// path (dense Campbell, refinement on all modes) on a rotor both can solve. Each is Brent's
+/// root to 1e-12 of the speed on eigenvalues accurate to ~1e-12 (sparse) and ~1e-13 (dense);
+/// 1e-9 relative fails on a wrong mode followed (the next mode's crossing is ≥ 1e-3 away).
+#[test]
+fn sparse_critical_speeds_match_dense() {
+    use hydrorotor::rotor::campbell::{campbell, campbell_sparse};
+    use hydrorotor::rotor::critical::{modes_near_crossing, refined_critical_speeds};
+    let (spec, sp) = models(25);
+    let dense = spec.assemble().unwrap();
+    let speeds: Vec<f64> = (0..21).map(|i| 300.0 * i as f64 / 20.0).collect();
+    let cd = campbell(&dense, &speeds, 8, &NoProgress).unwrap();
+    let cs = campbell_sparse(&sp, &speeds, 8, &NoProgress).unwrap();
+    let rd = refined_critical_speeds(&cd, &|s| modes_at(&dense, hydrorotor::units::Hz(s))).unwrap();
+    let rs = refined_critical_speeds(&cs, &|s| modes_near_crossing(&sp, s, 12)).unwrap();
+    assert!(rd.len() >= 2, "only {} critical speeds in 0–300 Hz", rd.len());
+    assert_eq!(rd.len(), rs.len());
+    for (a, b) in rd.iter().zip(&rs) {
+        let rel = (a.speed_hz - b.speed_hz).abs() / a.speed_hz;
+        assert!(
+            rel < 1e-9,
+            "dense {} Hz vs sparse {} Hz ({rel:e})",
+            a.speed_hz,
+            b.speed_hz
+        );
+        assert_eq!(a.whirl, b.whirl);
+        assert!((a.damping_ratio - b.damping_ratio).abs() < 1e-8 * a.damping_ratio.abs().max(1e-3));
+    }
+}

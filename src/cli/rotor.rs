@@ -374,7 +374,7 @@ fn campbell_cmd(a: CampbellArgs) -> anyhow::Result<()> {
             modes_at(m, hydrorotor::units::Hz(s))
         })?,
         Loaded::Sparse(m) => hydrorotor::rotor::critical::refined_critical_speeds(&c, &|s| {
-            modes_sparse(m, hydrorotor::units::Hz(s), n_eig, ModeTarget::Lowest)
+            hydrorotor::rotor::critical::modes_near_crossing(m, s, n_eig)
         })?,
     };
     super::common::finish_verdict(

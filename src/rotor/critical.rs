@@ -13,6 +13,7 @@ use super::campbell::{Campbell, CriticalSpeed};
 use super::modal::{mac, Mode, Whirl};
 use crate::error::{Error, Result};
 use crate::numeric::brent_root;
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// Relative tolerance of the refined speed.
@@ -61,8 +62,17 @@ pub fn refined_critical_speeds(
     modes: &(dyn Fn(f64) -> Result<Vec<Mode>> + Sync),
 ) -> Result<Vec<RefinedCritical>> {
     let grid: Vec<CriticalSpeed> = c.critical_speeds();
-    let mut out = Vec::with_capacity(grid.len());
-    for g in grid {
+    // The crossings are independent: refined in parallel, reported in the grid's order.
+    grid.into_par_iter().map(|g| refine_one(c, &g, modes)).collect()
+}
+
+/// One grid crossing `g` of `c` refined (see [`refined_critical_speeds`]).
+fn refine_one(
+    c: &Campbell,
+    g: &CriticalSpeed,
+    modes: &(dyn Fn(f64) -> Result<Vec<Mode>> + Sync),
+) -> Result<RefinedCritical> {
+    {
         let tr = &c.tracks[g.mode - 1];
         // The grid interval of the track (which may start or end inside the range) holding
         // the crossing.
@@ -73,7 +83,7 @@ pub fn refined_critical_speeds(
             .unwrap_or(0);
         let (lo, hi) = (sp[k], sp[(k + 1).min(sp.len() - 1)]);
         if hi <= lo {
-            out.push(RefinedCritical {
+            return Ok(RefinedCritical {
                 mode: g.mode,
                 whirl: g.whirl,
                 speed_hz: g.speed_hz,
@@ -81,7 +91,6 @@ pub fn refined_critical_speeds(
                 grid_speed_hz: g.speed_hz,
                 damping_ratio: tr[k].damping_ratio,
             });
-            continue;
         }
         let mid = 0.5 * (lo + hi);
         let mode_at = |s: f64| -> Result<Mode> {
@@ -90,16 +99,15 @@ pub fn refined_critical_speeds(
         };
         let (speed, width) = refine_crossing(&|s| Ok(mode_at(s)?.freq_hz), lo, hi)?;
         let m = mode_at(speed)?;
-        out.push(RefinedCritical {
+        Ok(RefinedCritical {
             mode: g.mode,
             whirl: m.whirl,
             speed_hz: speed,
             bracket_hz: width,
             grid_speed_hz: g.speed_hz,
             damping_ratio: m.damping_ratio,
-        });
+        })
     }
-    Ok(out)
 }
 
 /// The verdict on a Campbell sweep and its refined critical speeds:
@@ -159,3 +167,26 @@ pub fn campbell_verdict(c: &Campbell, crit: &[RefinedCritical]) -> crate::verdic
     }
     v
 }
+
+/// Modes the refinement of a crossing needs at trial speed `speed_hz` on the sparse path: the
+/// tracked mode crosses 1× there, so its frequency is near `speed_hz`, and the
+/// [`REFINE_NEAREST_MODES`] modes nearest `speed_hz` (shift-invert at i·2π·speed_hz) hold it at a
+/// fraction of the cost of the lowest `n_lowest` the sweep computes (a basis of 26 Krylov
+/// vectors instead of 2·n_lowest + 4 + max(16, …)). Where that shift fails (an undamped mode
+/// exactly at the shift: Z(σ) singular) the lowest `n_lowest` are computed instead.
+pub fn modes_near_crossing(
+    model: &super::sparse::SparseRotor,
+    speed_hz: f64,
+    n_lowest: usize,
+) -> Result<Vec<Mode>> {
+    use super::sparse_modal::{modes_sparse, ModeTarget};
+    let speed = crate::units::Hz(speed_hz);
+    match modes_sparse(model, speed, REFINE_NEAREST_MODES, ModeTarget::NearHz(speed_hz)) {
+        Ok(m) if !m.is_empty() => Ok(m),
+        _ => modes_sparse(model, speed, n_lowest, ModeTarget::Lowest),
+    }
+}
+
+/// Modes computed at each trial speed of a crossing's refinement on the sparse path
+/// ([`modes_near_crossing`]).
+pub const REFINE_NEAREST_MODES: usize = 6;
