@@ -213,3 +213,14 @@ fn speed_tables_round_trip_through_matrix_form() {
         }
     }
 }
+
+/// A matrix file is parsed typed at once (read once, not twice); a field of the wrong type still
+/// gets the error of the detection path, naming the file, the line and the field.
+#[test]
+fn wrong_type_in_a_matrix_file_names_the_line() {
+    let e = err_of(&TWO_DOF.replace("mass = [[2.0, 0.0], [0.0, 2.0]]", "mass = \"heavy\""));
+    assert!(
+        e.starts_with("bad.toml:3:8:") && e.contains("mass = \"heavy\""),
+        "{e}"
+    );
+}

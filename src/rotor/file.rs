@@ -240,6 +240,20 @@ pub enum RotorFile {
 impl RotorFile {
     /// Parse `text`; `origin` names the source in errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
+        // A `[rotor]` (matrix form) or `[[shaft]]` (FE form) header line: parse typed at once, so
+        // a large matrix file (ROSS's compressor: 1.1 MB, 0.13 s) is read once, not twice.
+        // Anything else, or a typed parse that fails, goes through the detection below, whose
+        // errors name the line.
+        let header = |h: &str| text.lines().any(|l| l.trim() == h);
+        if header("[rotor]") {
+            if let Ok(m) = from_toml_str(text, origin) {
+                return Ok(RotorFile::Matrix(Box::new(m)));
+            }
+        } else if header("[[shaft]]") {
+            if let Ok(f) = from_toml_str(text, origin) {
+                return Ok(RotorFile::Fe(Box::new(f)));
+            }
+        }
         let table: toml::Table = from_toml_str(text, origin)?;
         if is_ross(&table) {
             let import = from_ross_table(&table).map_err(|e| in_file(origin, e))?;
