@@ -250,6 +250,60 @@ fn cli_lqg_design_and_c_export_write_all_files_or_none() {
     assert!(!bad.exists());
 }
 
+/// The dynamic range design's file is a controller every analysis reads back: `system margins
+/// --controller` and `system export` take it (the first version wrote generic signal names
+/// u0…u5/y0, y1, which the loader refuses), with the standard signal names in the file.
+#[test]
+fn cli_dynamic_range_design_writes_a_controller_the_analyses_read() {
+    let dir = tempfile_dir("cli_dyn_range");
+    let ctl = dir.join("dyn.json");
+    let o = bin()
+        .args([
+            "system",
+            "design",
+            "--speeds-hz",
+            "20:200",
+            "--speed-points",
+            "10",
+        ])
+        .args(["--margin-speeds", "3", "--controller-states", "2"])
+        .args(["--check-speeds-hz", "20:200", "--check-speed-points", "10"])
+        .args(["--out", ctl.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let said = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(said.contains("dynamic controller, 2 states"), "{said}");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&ctl).unwrap()).unwrap();
+    assert_eq!(v["inputs"][0], "x_l_m");
+    assert_eq!(v["outputs"][1], "u_vy_v");
+    let o = bin()
+        .args([
+            "system",
+            "margins",
+            "--controller",
+            ctl.to_str().unwrap(),
+            "--speed-hz",
+            "100",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = dir.join("dyn-10k.json");
+    let o = bin()
+        .args(["system", "export", "--controller", ctl.to_str().unwrap()])
+        .args(["--sample-rate-hz", "10000", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn cli_range_design_refuses_a_b_n() {
     let o = bin()

@@ -7,7 +7,9 @@ use std::path::PathBuf;
 
 #[derive(Debug, Args)]
 pub struct ReportArgs {
-    /// Rotor file: hydrorotor matrix or FE form, or a ROSS 2.x rotor (`Rotor.save`).
+    /// Rotor file: hydrorotor matrix or FE form, or a ROSS 2.x rotor (`Rotor.save`); or, as the
+    /// `system` commands take them, `example` (the two-mode example rotor) or `example-full`
+    /// (its 10-coordinate model).
     #[arg(long)]
     rotor: PathBuf,
     /// Actuator parameter file (TOML `[actuator]`), or `fig6` for the paper's Fig. 6 data; the
@@ -93,9 +95,24 @@ pub fn run(a: ReportArgs) -> anyhow::Result<()> {
             return Err(Error::invalid(flag, format!("{n}: must be {min}…100000")).into());
         }
     }
-    let text = hydrorotor::io::read_text(&a.rotor)?;
     let origin = a.rotor.display().to_string();
-    let file = hydrorotor::rotor::file::RotorFile::from_toml_str(&text, &origin)?;
+    let example = match origin.as_str() {
+        "example" => Some(hydrorotor::system::example::default_rotor_two_mode()?.rotor),
+        "example-full" => Some(hydrorotor::system::example::default_rotor_full().rotor),
+        _ => None,
+    };
+    let file = match example {
+        // The built-in examples in the matrix form, as `rotor reduce --out` writes them.
+        Some(m) => {
+            hydrorotor::rotor::file::RotorFile::Matrix(Box::new(hydrorotor::rotor::file::MatrixRotorFile {
+                rotor: hydrorotor::rotor::file::MatrixRotor::from_model(&m)?,
+            }))
+        }
+        None => {
+            let text = hydrorotor::io::read_text(&a.rotor)?;
+            hydrorotor::rotor::file::RotorFile::from_toml_str(&text, &origin)?
+        }
+    };
     let model = file.to_model(&origin)?;
     let notes = file.notes();
     super::common::print_rotor_notes(&a.rotor, &notes, &model.speed_terms, &[]);

@@ -113,7 +113,9 @@ impl DynamicController {
         )?)
     }
 
-    fn named(sys: StateSpace) -> Result<Self> {
+    /// Wrap a state space with the standard state (`xc<i>`), input ([`Measured::NAMES`]) and
+    /// output ([`OUTPUT_NAMES`]) names, so that its file reads back as a controller.
+    pub fn named(sys: StateSpace) -> Result<Self> {
         let states: Vec<String> = (0..sys.n_states()).map(|i| format!("xc{i}")).collect();
         let inputs: Vec<String> = Measured::NAMES.iter().map(|s| s.to_string()).collect();
         let outputs: Vec<String> = OUTPUT_NAMES.iter().map(|s| s.to_string()).collect();

@@ -214,7 +214,7 @@ fn finish(
             neg(0, p, 2, nc),
             neg(0, 0, 2, p),
         )?;
-        Some(DynamicController::new(sys)?)
+        Some(DynamicController::named(sys)?)
     };
     Ok(RangeDesign {
         gain,
