@@ -199,3 +199,22 @@ fn sweeps_carry_verdicts_too_few_modes_and_edge_peaks_are_flagged() {
     assert_eq!(code, 3, "{err}");
     assert!(!table.exists());
 }
+
+/// `example-full` on its own bearings has a free housing (x_h, y_h: the actuator holds it), so
+/// mode 1 sits at ~0 Hz and crosses 1× at ~0 Hz. Brent's tolerance there is set by the bracket's
+/// grid end, so the verdict judges that bracket against 1e-3 of the top speed, not against the
+/// tiny speed (it failed with 2e-6 "relative" before); the other crossings still relative.
+#[test]
+fn a_crossing_near_zero_speed_is_judged_against_the_sweep_not_its_own_speed() {
+    use hydrorotor::rotor::critical::campbell_verdict;
+    let m = hydrorotor::system::example::default_rotor_full().rotor;
+    let speeds: Vec<f64> = (0..=100).map(|i| 6.1 * i as f64).collect();
+    let c = campbell(&m, &speeds, 9, &NoProgress).unwrap();
+    let crit = refined_critical_speeds(&c, &|s| modes_at(&m, hydrorotor::units::Hz(s))).unwrap();
+    let low = crit.iter().find(|r| r.speed_hz < 0.01).expect("a crossing near 0 Hz");
+    assert!(low.bracket_hz <= 1e-9 * 1e-3 * 610.0, "bracket {}", low.bracket_hz);
+    for r in crit.iter().filter(|r| r.speed_hz > 1.0) {
+        assert!(r.bracket_hz <= 1e-9 * r.speed_hz, "{} Hz: bracket {}", r.speed_hz, r.bracket_hz);
+    }
+    assert!(campbell_verdict(&c, &crit).passed());
+}

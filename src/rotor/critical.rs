@@ -111,7 +111,8 @@ fn refine_one(
 }
 
 /// The verdict on a Campbell sweep and its refined critical speeds:
-/// - **refinement**: the largest final Brent bracket as a fraction of its speed ≤ 1e-9;
+/// - **refinement**: the largest final Brent bracket as a fraction of its speed (or of 1e-3 of
+///   the top speed, for a crossing near 0 Hz) ≤ 1e-9;
 /// - **modes tracked high enough**: min over the sweep of f_top(Ω) − Ω ≥ 0, f_top the highest
 ///   tracked mode's damped frequency (Hz). While the highest tracked mode stays above the 1×
 ///   line, every higher mode (above it at each speed) does too, so no critical speed in the range
@@ -119,9 +120,13 @@ fn refine_one(
 pub fn campbell_verdict(c: &Campbell, crit: &[RefinedCritical]) -> crate::verdict::Verdict {
     use crate::verdict::{Bound, Check, Hint, Verdict};
     let mut v = Verdict::new("Campbell critical speeds");
+    // Relative to the speed, or to 1e-3 of the sweep's top speed for a crossing near 0 Hz (a
+    // free-body mode, e.g. a housing with nothing holding it): Brent's tolerance there is set
+    // by the bracket's grid end, not by the tiny speed itself.
+    let floor = 1e-3 * c.speeds_hz.iter().copied().fold(0.0, f64::max);
     let worst = crit
         .iter()
-        .map(|r| r.bracket_hz / r.speed_hz.abs().max(f64::MIN_POSITIVE))
+        .map(|r| r.bracket_hz / r.speed_hz.abs().max(floor).max(f64::MIN_POSITIVE))
         .fold(0.0, f64::max);
     v.push(Check::new(
         "refinement bracket / speed",
