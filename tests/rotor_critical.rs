@@ -211,10 +211,22 @@ fn a_crossing_near_zero_speed_is_judged_against_the_sweep_not_its_own_speed() {
     let speeds: Vec<f64> = (0..=100).map(|i| 6.1 * i as f64).collect();
     let c = campbell(&m, &speeds, 9, &NoProgress).unwrap();
     let crit = refined_critical_speeds(&c, &|s| modes_at(&m, hydrorotor::units::Hz(s))).unwrap();
-    let low = crit.iter().find(|r| r.speed_hz < 0.01).expect("a crossing near 0 Hz");
-    assert!(low.bracket_hz <= 1e-9 * 1e-3 * 610.0, "bracket {}", low.bracket_hz);
+    let low = crit
+        .iter()
+        .find(|r| r.speed_hz < 0.01)
+        .expect("a crossing near 0 Hz");
+    assert!(
+        low.bracket_hz <= 1e-9 * 1e-3 * 610.0,
+        "bracket {}",
+        low.bracket_hz
+    );
     for r in crit.iter().filter(|r| r.speed_hz > 1.0) {
-        assert!(r.bracket_hz <= 1e-9 * r.speed_hz, "{} Hz: bracket {}", r.speed_hz, r.bracket_hz);
+        assert!(
+            r.bracket_hz <= 1e-9 * r.speed_hz,
+            "{} Hz: bracket {}",
+            r.speed_hz,
+            r.bracket_hz
+        );
     }
     assert!(campbell_verdict(&c, &crit).passed());
 }
