@@ -40,7 +40,37 @@ pub struct UnbalanceResponse {
     pub voltage: Vec<[Complex64; 2]>,
 }
 
+/// One speed's (outputs, coordinates, valve voltages).
+pub(crate) type SpeedAmplitudes = (Vec<Complex64>, Vec<Complex64>, [Complex64; 2]);
+
 impl UnbalanceResponse {
+    /// The response from each speed's amplitudes (the first error stops it), with the six
+    /// measured outputs and then `extra` named.
+    pub(crate) fn from_speeds(
+        speeds_hz: &[f64],
+        per_speed: Vec<Result<SpeedAmplitudes>>,
+        extra: &[OutputRow],
+    ) -> Result<Self> {
+        let mut outputs = Vec::with_capacity(speeds_hz.len());
+        let mut coords = Vec::with_capacity(speeds_hz.len());
+        let mut voltage = Vec::with_capacity(speeds_hz.len());
+        for r in per_speed {
+            let (o, q, v) = r?;
+            outputs.push(o);
+            coords.push(q);
+            voltage.push(v);
+        }
+        let mut output_names: Vec<String> = Measured::NAMES.iter().map(|s| s.to_string()).collect();
+        output_names.extend(extra.iter().map(|o| o.name.clone()));
+        Ok(UnbalanceResponse {
+            speeds_hz: speeds_hz.to_vec(),
+            output_names,
+            outputs,
+            coords,
+            voltage,
+        })
+    }
+
     /// The amplitudes of output `i` at every speed.
     pub fn output(&self, i: usize) -> Vec<Complex64> {
         self.outputs.iter().map(|o| o[i]).collect()
@@ -212,24 +242,7 @@ pub fn unbalance_response_with(
             Ok((amp[..p].to_vec(), amp[p..p + f].to_vec(), volt))
         })
         .collect();
-    let mut outputs = Vec::with_capacity(speeds_hz.len());
-    let mut coords = Vec::with_capacity(speeds_hz.len());
-    let mut voltage = Vec::with_capacity(speeds_hz.len());
-    for r in per_speed {
-        let (o, q, v) = r?;
-        outputs.push(o);
-        coords.push(q);
-        voltage.push(v);
-    }
-    let mut output_names: Vec<String> = Measured::NAMES.iter().map(|s| s.to_string()).collect();
-    output_names.extend(extra.iter().map(|o| o.name.clone()));
-    Ok(UnbalanceResponse {
-        speeds_hz: speeds_hz.to_vec(),
-        output_names,
-        outputs,
-        coords,
-        voltage,
-    })
+    UnbalanceResponse::from_speeds(speeds_hz, per_speed, extra)
 }
 
 /// `C (iω E − A)⁻¹ B` by a dense complex LU after exact power-of-two balancing of A

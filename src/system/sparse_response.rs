@@ -101,8 +101,7 @@ pub fn unbalance_response_sparse(
     let jl_rows: [Vec<(usize, f64)>; 2] = [0, 1].map(|r| sparse_rows(&|k| jl[(r, k)]));
     let extra_rows: Vec<Vec<(usize, f64)>> = extra.iter().map(|o| sparse_rows(&|k| o.row[k])).collect();
     let (c_l, a_s) = (actuator.c_l_n_per_m, actuator.a_star_m2);
-    type PerSpeed = (Vec<C>, Vec<C>, [C; 2]);
-    let per_speed: Vec<Result<PerSpeed>> = speeds_hz
+    let per_speed: Vec<Result<super::response::SpeedAmplitudes>> = speeds_hz
         .par_iter()
         .map_init(
             || (None, vec![C::new(0.0, 0.0); f]),
@@ -146,24 +145,7 @@ pub fn unbalance_response_sparse(
             },
         )
         .collect();
-    let mut outputs = Vec::with_capacity(speeds_hz.len());
-    let mut coords = Vec::with_capacity(speeds_hz.len());
-    let mut voltage = Vec::with_capacity(speeds_hz.len());
-    for r in per_speed {
-        let (o, q, v) = r?;
-        outputs.push(o);
-        coords.push(q);
-        voltage.push(v);
-    }
-    let mut output_names: Vec<String> = Measured::NAMES.iter().map(|s| s.to_string()).collect();
-    output_names.extend(extra.iter().map(|o| o.name.clone()));
-    Ok(UnbalanceResponse {
-        speeds_hz: speeds_hz.to_vec(),
-        output_names,
-        outputs,
-        coords,
-        voltage,
-    })
+    UnbalanceResponse::from_speeds(speeds_hz, per_speed, extra)
 }
 
 /// The valve voltages `U` for the measured outputs `y` (first six of `y`) at s.

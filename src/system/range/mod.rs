@@ -52,7 +52,6 @@ use super::coupled::OutputRow;
 use super::dynamic::DynamicController;
 use crate::actuator::ActuatorParams;
 use crate::error::{require_positive, Error, Result};
-use crate::lti::StateSpace;
 use crate::progress::Progress;
 use crate::rotor::RotorModel;
 use faer::Mat;
@@ -203,18 +202,9 @@ fn finish(
     let controller = if pb.nc == 0 {
         None
     } else {
-        // u = −K_yy y − K_yc x_c, ẋ_c = −K_cy y − K_cc x_c.
-        let nc = pb.nc;
-        let neg = |r0: usize, c0: usize, nr: usize, ncol: usize| {
-            Mat::from_fn(nr, ncol, |i, j| -k[(r0 + i, c0 + j)])
-        };
-        let sys = StateSpace::new(
-            neg(2, p, nc, nc),
-            neg(2, 0, nc, p),
-            neg(0, p, 2, nc),
-            neg(0, 0, 2, p),
-        )?;
-        Some(DynamicController::named(sys)?)
+        Some(DynamicController::named(problem::controller_state_space(
+            &k, p, pb.nc,
+        )?)?)
     };
     Ok(RangeDesign {
         gain,

@@ -748,6 +748,19 @@ impl Problem {
     }
 }
 
+/// The controller of an augmented gain K_a (p plant outputs, n_c states): u = −K_yy y − K_yc
+/// x_c, ẋ_c = −K_cy y − K_cc x_c, i.e. A_k = −K_cc, B_k = −K_cy, C_k = −K_yc, D_k = −K_yy.
+pub(super) fn controller_state_space(k: &Mat<f64>, p: usize, nc: usize) -> Result<StateSpace> {
+    let neg =
+        |r0: usize, c0: usize, nr: usize, ncol: usize| Mat::from_fn(nr, ncol, |i, j| -k[(r0 + i, c0 + j)]);
+    StateSpace::new(
+        neg(2, p, nc, nc),
+        neg(2, 0, nc, p),
+        neg(0, p, 2, nc),
+        neg(0, 0, 2, p),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -779,16 +792,7 @@ mod tests {
                 v
             }
         });
-        let neg = |r0: usize, c0: usize, nr: usize, ncol: usize| {
-            Mat::from_fn(nr, ncol, |i, j| -k[(r0 + i, c0 + j)])
-        };
-        let sys = StateSpace::new(
-            neg(2, p, nc, nc),
-            neg(2, 0, nc, p),
-            neg(0, p, 2, nc),
-            neg(0, 0, 2, p),
-        )
-        .unwrap();
+        let sys = controller_state_space(&k, p, nc).unwrap();
         let freqs = [0.3, 2.0, 6.4, 50.0];
         let fr = crate::lti::freq_response::FreqResponseEvaluator::new(&sys)
             .eval_hz(&freqs)
