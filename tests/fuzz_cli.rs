@@ -310,6 +310,7 @@ const TEMPLATES: &[&str] = &[
     "system support --controller {IN:lqg} --freqs-hz 1:{X:500} --points {N:5} --out {OUT:y.csv}",
     "system margins --controller {IN:lqg} --speed-hz {X:100} --points {N:50}",
     "system export --gain {IN:schedule} --sample-rate-hz {X:1000} --out {OUT:y.toml} --c-prefix sched",
+    "system design --speeds-hz 10:{X:100} --speed-points {N:4} --margin-speeds {N:2} --schedule-points-hz {X:30},{X:80} --schedule-design windows --check-speeds-hz 10:{X:20} --check-speed-points {N:2} --out {OUT:y.toml}",
     "system design --speeds-hz 10:{X:100} --speed-points {N:3} --margin-speeds {N:2} --controller-states {N:2} --dynamic-goal worst --check-speeds-hz 10:{X:20} --check-speed-points {N:2} --out {OUT:y.json}",
 ];
 

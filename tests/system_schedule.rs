@@ -146,3 +146,81 @@ fn designed_schedule_is_stable_along_the_run_up() {
     println!("scheduled run-up: |U_V| ≤ {umax:.3} V");
     assert!(umax < 10.0);
 }
+
+/// The joint schedule design (every point's gain at once, each speed seeing the interpolated
+/// gain) on the two-mode rotor: it starts from the constant range design at both points and
+/// must beat it on every pair (goal every-pair); what it reports equals the closed loop that
+/// `unbalance_response_with` assembles with the schedule as a controller (1e-8: the same
+/// complex solves in other coordinates), and the interpolated gain is stable at every 2.5 Hz
+/// with MIMO disk margin ≥ 0.5 (adaptive grid) at every 10 Hz.
+#[test]
+fn joint_schedule_beats_the_constant_gain_on_every_pair() {
+    use hydrorotor::system::controller::Controller;
+    use hydrorotor::system::range::{
+        design_over_speeds, design_schedule_over_speeds, DynamicGoal, ScheduleOptions,
+    };
+    use hydrorotor::system::response::unbalance_response_with;
+    let act = ActuatorParams::paper_fig6();
+    let ex = default_rotor_two_mode().unwrap();
+    let opts = RangeOptions {
+        speeds_hz: (0..50).map(|i| 2.0 + 248.0 * i as f64 / 49.0).collect(),
+        ..Default::default()
+    };
+    let c = design_over_speeds(&ex.rotor, &act, &ex.runner, &opts, None, &NoProgress).unwrap();
+    let so = ScheduleOptions {
+        points_hz: vec![60.0, 180.0],
+        goal: DynamicGoal::EveryPair,
+    };
+    let sd =
+        design_schedule_over_speeds(&ex.rotor, &act, &ex.runner, &opts, &so, &c.gain, &NoProgress).unwrap();
+    println!(
+        "constant {:?} → joint schedule {:?}, {} iterations, grid margin {:.3}, |U| {:.3} V",
+        c.peak_ratio, sd.peak_ratio, sd.iterations, sd.grid_disk_margin, sd.max_voltage_v
+    );
+    assert!(sd.improved);
+    for (o, (r, r0)) in sd.peak_ratio.iter().zip(&c.peak_ratio).enumerate() {
+        assert!(r < r0, "{}: schedule {r} vs constant {r0}", sd.output_names[o]);
+        assert!(
+            (sd.start_peak_ratio[o] - r0).abs() <= 1e-9 * r0,
+            "start is not the constant gain"
+        );
+    }
+    let ctl = Controller::schedule(sd.schedule.clone()).unwrap();
+    let open =
+        unbalance_response_with(&ex.rotor, &act, None, &ex.runner, &opts.speeds_hz, &NoProgress).unwrap();
+    let closed = unbalance_response_with(
+        &ex.rotor,
+        &act,
+        Some(&ctl),
+        &ex.runner,
+        &opts.speeds_hz,
+        &NoProgress,
+    )
+    .unwrap();
+    let peak = |r: &hydrorotor::system::response::UnbalanceResponse, ix: usize, iy: usize| {
+        (0..r.speeds_hz.len())
+            .map(|k| hydrorotor::system::response::ellipse_major(r.outputs[k][ix], r.outputs[k][iy]))
+            .fold(0.0, f64::max)
+    };
+    for (o, (ix, iy)) in [(6, 7), (8, 9), (0, 1)].into_iter().enumerate() {
+        let r = peak(&closed, ix, iy) / peak(&open, ix, iy);
+        assert!(
+            (r - sd.peak_ratio[o]).abs() <= 1e-8 * r,
+            "{}: {r} vs {}",
+            sd.output_names[o],
+            sd.peak_ratio[o]
+        );
+    }
+    let fine: Vec<f64> = (1..=100).map(|i| 2.5 * i as f64).collect();
+    let chk = check_schedule(&ex.rotor, &act, &sd.schedule, &fine).unwrap();
+    assert!(
+        chk.iter().all(|c| c.max_re_per_s < 0.0),
+        "unstable between the points"
+    );
+    let dm = chk
+        .iter()
+        .filter(|c| (c.speed_hz / 10.0).fract() == 0.0)
+        .map(|c| c.disk_margin)
+        .fold(f64::INFINITY, f64::min);
+    assert!(dm >= 0.5, "disk margin {dm}");
+}

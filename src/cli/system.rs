@@ -412,8 +412,17 @@ pub struct DesignArgs {
     /// pair's peak ratio, measured against the static design's — kept only if every one is
     /// lower) or `worst` (the worst ratio alone, as the static design; another pair may get
     /// worse).
-    #[arg(long, value_enum, default_value_t = DynamicGoalArg::EveryPair, requires = "controller_states")]
-    pub(super) dynamic_goal: DynamicGoalArg,
+    /// Also the goal of a jointly designed schedule (`--schedule-design joint`). Default
+    /// `every-pair`.
+    #[arg(long, visible_alias = "goal", value_enum)]
+    pub(super) dynamic_goal: Option<DynamicGoalArg>,
+    /// How a schedule is designed: `joint` (all points' gains at once over all the speeds,
+    /// each speed seeing the interpolated gain, started from the constant range design at
+    /// every point and kept only if it beats it — never worse than one constant gain) or
+    /// `windows` (each point on the speeds nearest to it, one after the other; the blend is
+    /// not optimised).
+    #[arg(long, value_enum, default_value_t = ScheduleDesignArg::Joint, requires = "schedule_points_hz")]
+    pub(super) schedule_design: ScheduleDesignArg,
     /// Range design of a gain schedule: one gain per point (Hz, comma-separated, increasing),
     /// each designed over the --speeds-hz speeds nearest to it, interpolated linearly between
     /// the points; written as a schedule file (`[[point]]` tables) that every `--gain` takes.
@@ -1505,4 +1514,13 @@ impl From<DynamicGoalArg> for hydrorotor::system::range::DynamicGoal {
             DynamicGoalArg::Worst => hydrorotor::system::range::DynamicGoal::Worst,
         }
     }
+}
+
+/// `--schedule-design` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ScheduleDesignArg {
+    /// All points at once, from the constant gain.
+    Joint,
+    /// Point by point on its window of speeds.
+    Windows,
 }

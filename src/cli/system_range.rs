@@ -4,7 +4,7 @@
 //! closed-loop eigenvalues at every check speed.
 
 use super::common::progress;
-use super::system::{load_gain, DesignArgs};
+use super::system::{load_gain, DesignArgs, DynamicGoalArg};
 use hydrorotor::system::control::{GainStructure, StaticGain};
 use hydrorotor::system::controller::Controller;
 use hydrorotor::system::coupled::{CoupledSystem, Measured};
@@ -40,6 +40,15 @@ fn print_design(label: &str, d: &RangeDesign) {
 }
 
 pub(super) fn design(a: &DesignArgs, check_speeds: &[f64]) -> anyhow::Result<()> {
+    let joint =
+        !a.schedule_points_hz.is_empty() && a.schedule_design == super::system::ScheduleDesignArg::Joint;
+    if a.dynamic_goal.is_some() && a.controller_states == 0 && !joint {
+        return Err(hydrorotor::Error::invalid(
+            "--dynamic-goal",
+            "goes with --controller-states N or a joint schedule design (--schedule-points-hz)",
+        )
+        .into());
+    }
     let spec = a.speeds_hz.as_deref().unwrap_or_default();
     let speeds = super::common::parse_speeds(
         "--speeds-hz",
@@ -134,7 +143,7 @@ pub(super) fn design(a: &DesignArgs, check_speeds: &[f64]) -> anyhow::Result<()>
     }
     if a.controller_states > 0 {
         let pb = progress((2 * opts.max_iterations) as u64, "dynamic controller");
-        let goal = a.dynamic_goal.into();
+        let goal = a.dynamic_goal.unwrap_or(DynamicGoalArg::EveryPair).into();
         let dd = design_dynamic_over_speeds(
             &ex.rotor,
             &act,
@@ -326,9 +335,52 @@ fn schedule(
             Some(&constant)
         }
     };
-    let pb = progress((3 * opts.max_iterations * points.len()) as u64, "schedule design");
-    let s = design_schedule(&ex.rotor, act, pairs, points, opts, start, &pb)?;
-    pb.finish();
+    let s = if a.schedule_design == super::system::ScheduleDesignArg::Joint {
+        let goal = a.dynamic_goal.unwrap_or(DynamicGoalArg::EveryPair).into();
+        let k0 = start.ok_or_else(|| anyhow::anyhow!("internal: no start gain"))?;
+        let pb = progress((2 * opts.max_iterations) as u64, "schedule design (joint)");
+        let sd = hydrorotor::system::range::design_schedule_over_speeds(
+            &ex.rotor,
+            act,
+            pairs,
+            opts,
+            &hydrorotor::system::range::ScheduleOptions {
+                points_hz: points.clone(),
+                goal,
+            },
+            k0,
+            &pb,
+        )?;
+        pb.finish();
+        let each: Vec<String> = sd
+            .output_names
+            .iter()
+            .zip(sd.peak_ratio.iter().zip(&sd.start_peak_ratio))
+            .map(|(n, (r, r0))| format!("{n} {:.1} % → {:.1} %", 100.0 * r0, 100.0 * r))
+            .collect();
+        if sd.improved {
+            println!(
+                "schedule designed jointly over {} points (goal {}, {} iterations); against the constant gain: {}; |U_V| ≤ {:.3} V; disk margin on the design grid ≥ {:.3}",
+                points.len(),
+                goal.as_str(),
+                sd.iterations,
+                each.join(", "),
+                sd.max_voltage_v,
+                sd.grid_disk_margin
+            );
+        } else {
+            println!(
+                "the joint schedule design found nothing better than the constant gain by goal {}: every point holds that gain",
+                goal.as_str()
+            );
+        }
+        sd.schedule
+    } else {
+        let pb = progress((3 * opts.max_iterations * points.len()) as u64, "schedule design");
+        let s = design_schedule(&ex.rotor, act, pairs, points, opts, start, &pb)?;
+        pb.finish();
+        s
+    };
     let ctl = Controller::schedule(s.clone())?;
     let pb = progress(check_speeds.len() as u64, "verifying the schedule");
     let checks = check_schedule(&ex.rotor, act, &s, check_speeds)?;

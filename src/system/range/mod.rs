@@ -196,7 +196,7 @@ fn finish(
 ) -> Result<RangeDesign> {
     let k = pb.gain(x);
     let e = pb.eval(x)?;
-    let got = pb.achieved(&k, &opts.speeds_hz)?;
+    let got = pb.achieved(x, &opts.speeds_hz)?;
     let p = pb.p_plant;
     let gain = k.subrows(0, 2).subcols(0, p).to_owned();
     let controller = if pb.nc == 0 {
@@ -214,7 +214,7 @@ fn finish(
         peak_speed_hz: got.peak_speed_hz,
         grid_disk_margin: got.grid_disk_margin,
         max_voltage_v: got.max_voltage_v,
-        max_re_per_s: pb.max_re(&k)?,
+        max_re_per_s: pb.max_re(x)?,
         iterations,
         objective: (f0, e.f),
     })
@@ -314,7 +314,7 @@ pub fn design_dynamic_over_speeds(
     // EveryPair: each pair's ratio measured against the static design's, by scaling its
     // normaliser (restored before the result is reported).
     let peak0 = pb.peak0.clone();
-    let static_ratio = pb.achieved(&pb.gain(&x_static), &opts.speeds_hz)?.peak_ratio;
+    let static_ratio = pb.achieved(&x_static, &opts.speeds_hz)?.peak_ratio;
     if goal == DynamicGoal::EveryPair {
         for (p0, r) in pb.peak0.iter_mut().zip(&static_ratio) {
             *p0 *= r.max(1e-9);
@@ -323,7 +323,7 @@ pub fn design_dynamic_over_speeds(
     let f_start = pb.eval(&x_static)?.f;
     // Every closed-loop pole decays at least at σ = min(1e-3 w₀, half the static design's
     // slowest decay): the controller's states stay off the imaginary axis between design speeds.
-    let slowest = -pb.max_re(&pb.gain(&x_static))?;
+    let slowest = -pb.max_re(&x_static)?;
     pb.decay_floor = (1e-3 * pb.w0).min(0.5 * slowest).max(0.0);
     let mut eps = DYNAMIC_START_COUPLING;
     let mut best: Option<(Vec<f64>, f64)> = None;
@@ -351,7 +351,7 @@ pub fn design_dynamic_over_speeds(
     let x = match best {
         Some((x, f)) if f < f_start => {
             // Kept if it beats the static design by the goal's measure, on the true maxima.
-            let r = pb.achieved(&pb.gain(&x), &opts.speeds_hz)?.peak_ratio;
+            let r = pb.achieved(&x, &opts.speeds_hz)?.peak_ratio;
             let better = match goal {
                 DynamicGoal::EveryPair => r.iter().all(|v| *v < 1.0),
                 DynamicGoal::Worst => {
@@ -372,6 +372,132 @@ pub fn design_dynamic_over_speeds(
     let mut design = finish(&pb, &x, opts, names, iterations, f_start)?;
     design.objective = (f_start, f_end);
     Ok(design)
+}
+
+/// A gain schedule's range design settings ([`design_schedule_over_speeds`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScheduleOptions {
+    /// Schedule points, Hz, strictly increasing (at most [`MAX_SCHEDULE_POINTS`]).
+    pub points_hz: Vec<f64>,
+    /// What the schedule must improve on the constant start gain.
+    pub goal: DynamicGoal,
+}
+
+/// Most points a jointly designed schedule takes.
+pub const MAX_SCHEDULE_POINTS: usize = 32;
+
+/// A jointly designed gain schedule and what it achieves (as [`RangeDesign`]).
+#[derive(Debug, Clone)]
+pub struct ScheduleDesign {
+    /// The schedule (one gain per point, linear between, clamped).
+    pub schedule: super::schedule::GainSchedule,
+    /// Output pair names (as [`RangeDesign::output_names`]).
+    pub output_names: Vec<String>,
+    /// Each pair's closed-loop peak over the design speeds / its open-loop peak.
+    pub peak_ratio: Vec<f64>,
+    /// The same for the constant start gain.
+    pub start_peak_ratio: Vec<f64>,
+    /// Speed of each of those peaks, Hz.
+    pub peak_speed_hz: Vec<f64>,
+    /// Disk margin on the design grid (the smallest over the margin speeds).
+    pub grid_disk_margin: f64,
+    /// Largest steady unbalance voltage over the design speeds, V.
+    pub max_voltage_v: f64,
+    /// Largest closed-loop Re λ over the design speeds, 1/s.
+    pub max_re_per_s: f64,
+    /// BFGS iterations.
+    pub iterations: usize,
+    /// The goal's objective from the constant gain to the result.
+    pub objective: (f64, f64),
+    /// Whether the schedule beat the constant gain by the goal's measure (otherwise it is the
+    /// constant gain at every point).
+    pub improved: bool,
+}
+
+/// Design a gain schedule over `opts.speeds_hz` jointly: `K(Ω) = Σ_k w_k(Ω) K_k` with the
+/// linear, end-clamped weights every analysis interpolates with, all points' gains optimised at
+/// once on the static design's objective and constraints (every design speed sees the
+/// interpolated gain; gradients by the chain rule through the weights). It starts from the
+/// constant gain `start` (e.g. the static range design) at every point, where it achieves
+/// exactly what that gain achieves, and keeps its result only if it beats it by the goal's
+/// measure: never worse than one constant gain.
+pub fn design_schedule_over_speeds(
+    rotor: &RotorModel,
+    actuator: &ActuatorParams,
+    pair_outputs: &[OutputRow],
+    opts: &RangeOptions,
+    schedule: &ScheduleOptions,
+    start: &Mat<f64>,
+    progress: &dyn Progress,
+) -> Result<ScheduleDesign> {
+    opts.validate()?;
+    let pts = &schedule.points_hz;
+    if pts.is_empty()
+        || pts.len() > MAX_SCHEDULE_POINTS
+        || pts.iter().any(|v| !(v.is_finite() && *v >= 0.0))
+        || pts.windows(2).any(|w| w[1] <= w[0])
+    {
+        return Err(Error::invalid(
+            "schedule points",
+            format!("{pts:?}: need 1 to {MAX_SCHEDULE_POINTS} finite, increasing speeds (Hz) >= 0"),
+        ));
+    }
+    super::coupled::check_compatible(rotor, actuator, pair_outputs)?;
+    let (mut pb, names) = build(rotor, actuator, pair_outputs, opts, 0)?;
+    let p = pb.p_plant;
+    if start.nrows() != 2 || start.ncols() != p {
+        return Err(Error::invalid(
+            "start gain",
+            format!("is {}×{}, expected 2×{p}", start.nrows(), start.ncols()),
+        ));
+    }
+    let x1 = pb.to_x(start);
+    let nf = x1.len();
+    pb.sched = Some(problem::Sched::new(pts, &opts.speeds_hz));
+    let x_const: Vec<f64> = (0..pts.len()).flat_map(|_| x1.iter().copied()).collect();
+    let peak0 = pb.peak0.clone();
+    let const_ratio = pb.achieved(&x_const, &opts.speeds_hz)?.peak_ratio;
+    if schedule.goal == DynamicGoal::EveryPair {
+        for (p0, r) in pb.peak0.iter_mut().zip(&const_ratio) {
+            *p0 *= r.max(1e-9);
+        }
+    }
+    let f_start = pb.eval(&x_const)?.f;
+    let (x, iterations) =
+        match optimise::bfgs(&pb, x_const.clone(), 1e-3, 2 * opts.max_iterations, 5, progress) {
+            Ok(v) => v,
+            Err(_) => (x_const.clone(), 0),
+        };
+    let f_end = pb.eval(&x)?.f;
+    let r = pb.achieved(&x, &opts.speeds_hz)?.peak_ratio;
+    let worst = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let improved = f_end < f_start
+        && match schedule.goal {
+            DynamicGoal::EveryPair => r.iter().all(|v| *v < 1.0),
+            DynamicGoal::Worst => worst(&r) < worst(&const_ratio),
+        };
+    let (x, f_end) = if improved { (x, f_end) } else { (x_const, f_start) };
+    pb.peak0 = peak0;
+    let got = pb.achieved(&x, &opts.speeds_hz)?;
+    let gains = (0..pts.len())
+        .map(|k| pb.gain(&x[k * nf..(k + 1) * nf]))
+        .collect();
+    Ok(ScheduleDesign {
+        schedule: super::schedule::GainSchedule {
+            speeds_hz: pts.clone(),
+            gains,
+        },
+        output_names: names,
+        peak_ratio: got.peak_ratio,
+        start_peak_ratio: const_ratio,
+        peak_speed_hz: got.peak_speed_hz,
+        grid_disk_margin: got.grid_disk_margin,
+        max_voltage_v: got.max_voltage_v,
+        max_re_per_s: pb.max_re(&x)?,
+        iterations,
+        objective: (f_start, f_end),
+        improved,
+    })
 }
 
 /// ε of the dynamic design's start (x units, [`design_dynamic_over_speeds`]).
@@ -449,6 +575,72 @@ mod tests {
                         (exact - fd).abs() <= 1e-5 * scale,
                         "n_c {nc}, {name} variable {q} {:?}: exact {exact:e}, differences {fd:e}",
                         pb.free[q]
+                    );
+                }
+            }
+        }
+        // A three-point schedule (points between, at and outside the design speeds, so that
+        // clamped, interior and end weights all occur): the chain rule through the weights,
+        // against the same central differences over all 3 × n_f variables.
+        let (mut pb, _) = build(&ex.rotor, &act, &ex.runner, &opts, 0).unwrap();
+        pb.sched = Some(problem::Sched::new(&[40.0, 120.0, 150.0], &opts.speeds_hz));
+        let nx = pb.n_x();
+        assert_eq!(nx, 3 * pb.free.len());
+        let x: Vec<f64> = (0..nx).map(|q| 0.05 * ((q as f64) * 1.3).sin()).collect();
+        let e = pb.eval(&x).unwrap();
+        let h = 1e-6;
+        let amax = |v: &[f64]| v.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        for q in 0..nx {
+            let mut xp = x.clone();
+            let mut xm = x.clone();
+            xp[q] += h;
+            xm[q] -= h;
+            let (ep, em) = (pb.eval(&xp).unwrap(), pb.eval(&xm).unwrap());
+            for (name, exact, fd, scale) in [
+                ("F", e.gf[q], (ep.f - em.f) / (2.0 * h), amax(&e.gf)),
+                ("S_m", e.gsm[q], (ep.sm - em.sm) / (2.0 * h), amax(&e.gsm)),
+                ("S_v", e.gsv[q], (ep.sv - em.sv) / (2.0 * h), amax(&e.gsv)),
+            ] {
+                assert!(
+                    (exact - fd).abs() <= 1e-5 * scale,
+                    "schedule, {name} variable {q}: exact {exact:e}, differences {fd:e}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn schedule_weights_interpolate_as_the_analyses_do() {
+        // gain_at of the schedule = interpolate_schedule of its point gains (clamped ends,
+        // linear between), at speeds outside, at and between the points. The two evaluate the
+        // two-term sum in different orders: rounding ≤ a few ulp of the terms, so 1e-14 of the
+        // largest point-gain entry (a wrong weight is off by ≥ 1e-3 of it).
+        let act = ActuatorParams::paper_fig6();
+        let ex = crate::system::example::default_rotor_two_mode().unwrap();
+        let speeds = vec![5.0, 40.0, 77.0, 120.0, 133.0, 150.0, 190.0];
+        let opts = RangeOptions {
+            speeds_hz: speeds.clone(),
+            margin_speeds: 2,
+            margin_grid_points: 60,
+            ..Default::default()
+        };
+        let (mut pb, _) = build(&ex.rotor, &act, &ex.runner, &opts, 0).unwrap();
+        let pts = [40.0, 120.0, 150.0];
+        pb.sched = Some(problem::Sched::new(&pts, &speeds));
+        let nf = pb.free.len();
+        let x: Vec<f64> = (0..3 * nf).map(|q| 0.05 * ((q as f64) * 0.7).cos()).collect();
+        let gains: Vec<Mat<f64>> = (0..3).map(|k| pb.gain(&x[k * nf..(k + 1) * nf])).collect();
+        for (s, &hz) in speeds.iter().enumerate() {
+            let a = pb.gain_at(&x, s);
+            let b = crate::lti::c_code::interpolate_schedule(&pts, &gains, hz);
+            for i in 0..a.nrows() {
+                for j in 0..a.ncols() {
+                    let scale = gains.iter().map(|g| g[(i, j)].abs()).fold(0.0, f64::max);
+                    assert!(
+                        (a[(i, j)] - b[(i, j)]).abs() <= 1e-14 * scale,
+                        "{hz} Hz ({i}, {j}): {} vs {}",
+                        a[(i, j)],
+                        b[(i, j)]
                     );
                 }
             }

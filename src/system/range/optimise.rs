@@ -10,8 +10,7 @@ use faer::Mat;
 /// Barrier objective Φ = F − τ (ln(1 − S_m) + ln(1 − S_v)) and its gradient; None when
 /// infeasible (a constraint violated or the closed loop unstable).
 fn barrier(pb: &Problem, x: &[f64], tau: f64) -> Result<Option<(f64, Vec<f64>)>> {
-    let k = pb.gain(x);
-    if !pb.admissible(&k)? {
+    if !pb.admissible(x)? {
         return Ok(None);
     }
     let e = match pb.eval(x) {

@@ -69,6 +69,41 @@ pub(super) struct Problem {
     /// speed counts as unstable (0 for the static design; the dynamic design's own states would
     /// otherwise creep toward s = 0, stable on the design speeds but not between them).
     pub(super) decay_floor: f64,
+    /// Design-speed index of each margin speed.
+    margin_speed_index: Vec<usize>,
+    /// A gain schedule over speed instead of one gain (x holds one gain per point).
+    pub(super) sched: Option<Sched>,
+}
+
+/// A gain schedule's parametrisation: `K(Ω_s) = Σ_k w_k(Ω_s) K_k` with the linear,
+/// end-clamped interpolation weights of [`crate::lti::c_code::interpolate_schedule`].
+pub(super) struct Sched {
+    /// Number of points.
+    pub(super) points: usize,
+    /// The (point, weight) pairs at each design speed.
+    pub(super) at_speed: Vec<[(usize, f64); 2]>,
+}
+
+impl Sched {
+    /// Weights at `speeds_hz` for the increasing `points_hz`.
+    pub(super) fn new(points_hz: &[f64], speeds_hz: &[f64]) -> Self {
+        let n = points_hz.len();
+        let at_speed = speeds_hz
+            .iter()
+            .map(|&s| {
+                if n == 1 || s <= points_hz[0] {
+                    [(0, 1.0), (0, 0.0)]
+                } else if s >= points_hz[n - 1] {
+                    [(n - 1, 1.0), (n - 1, 0.0)]
+                } else {
+                    let k = points_hz.windows(2).position(|w| s <= w[1]).unwrap_or(n - 2);
+                    let t = (s - points_hz[k]) / (points_hz[k + 1] - points_hz[k]);
+                    [(k, 1.0 - t), (k + 1, t)]
+                }
+            })
+            .collect();
+        Sched { points: n, at_speed }
+    }
 }
 
 /// Value, gradient (over the free entries of K_a) of the three aggregates.
@@ -387,6 +422,8 @@ pub(super) fn build(
             floor: opts.disk_margin_floor,
             umax: opts.voltage_limit_v,
             decay_floor: 0.0,
+            margin_speed_index: m_idx,
+            sched: None,
         },
         names,
     ))
@@ -438,6 +475,48 @@ struct LoopGain {
 }
 
 impl Problem {
+    /// Length of x: the free entries, once per schedule point.
+    pub(super) fn n_x(&self) -> usize {
+        self.free.len() * self.sched.as_ref().map_or(1, |s| s.points)
+    }
+
+    /// The (point, weight) pairs of the gain at design speed `s`.
+    fn weights(&self, s: usize) -> [(usize, f64); 2] {
+        match &self.sched {
+            Some(sc) => sc.at_speed[s],
+            None => [(0, 1.0), (0, 0.0)],
+        }
+    }
+
+    /// K_a at design speed `s` (the one gain, or the schedule interpolated there).
+    pub(super) fn gain_at(&self, x: &[f64], s: usize) -> Mat<f64> {
+        let nf = self.free.len();
+        let mut k = Mat::<f64>::zeros(2 + self.nc, self.p_plant + self.nc);
+        for (pt, w) in self.weights(s) {
+            if w == 0.0 {
+                continue;
+            }
+            for (q, &(i, j)) in self.free.iter().enumerate() {
+                k[(i, j)] += w * x[pt * nf + q] * self.dk(i, j);
+            }
+        }
+        k
+    }
+
+    /// Adds the gradient `g` over one gain's free entries at design speed `s` to the gradient
+    /// over x (the chain rule through the interpolation weights).
+    fn scatter(&self, s: usize, g: &[f64], out: &mut [f64]) {
+        let nf = self.free.len();
+        for (pt, w) in self.weights(s) {
+            if w == 0.0 {
+                continue;
+            }
+            for q in 0..nf {
+                out[pt * nf + q] += w * g[q];
+            }
+        }
+    }
+
     pub(super) fn gain(&self, x: &[f64]) -> Mat<f64> {
         let mut k = Mat::<f64>::zeros(2 + self.nc, self.p_plant + self.nc);
         for (v, &(i, j)) in x.iter().zip(&self.free) {
@@ -499,12 +578,14 @@ impl Problem {
     /// Re λ < −decay_floor and, for a dynamic controller, damping ζ = −Re λ/|λ| ≥
     /// [`MIN_DAMPING_RATIO`] (the verdicts' floor; a learned resonator below it would also slip
     /// between the margin grid's points).
-    pub(super) fn admissible(&self, k: &Mat<f64>) -> Result<bool> {
+    pub(super) fn admissible(&self, x: &[f64]) -> Result<bool> {
         let ok: Vec<bool> = self
             .speeds
             .par_iter()
-            .map(|sd| -> Result<bool> {
-                let acl = &sd.a - &sd.b * (k * &sd.c);
+            .enumerate()
+            .map(|(s, sd)| -> Result<bool> {
+                let k = self.gain_at(x, s);
+                let acl = &sd.a - &sd.b * (&k * &sd.c);
                 let ev = acl
                     .eigenvalues()
                     .map_err(|e| Error::numerical("closed-loop eigenvalues", format!("{e:?}")))?;
@@ -516,12 +597,14 @@ impl Problem {
         Ok(ok.into_iter().all(|b| b))
     }
 
-    pub(super) fn max_re(&self, k: &Mat<f64>) -> Result<f64> {
+    pub(super) fn max_re(&self, x: &[f64]) -> Result<f64> {
         let v: Vec<f64> = self
             .speeds
             .par_iter()
-            .map(|sd| -> Result<f64> {
-                let acl = &sd.a - &sd.b * (k * &sd.c);
+            .enumerate()
+            .map(|(s, sd)| -> Result<f64> {
+                let k = self.gain_at(x, s);
+                let acl = &sd.a - &sd.b * (&k * &sd.c);
                 let ev = acl
                     .eigenvalues()
                     .map_err(|e| Error::numerical("closed-loop eigenvalues", format!("{e:?}")))?;
@@ -532,8 +615,8 @@ impl Problem {
     }
 
     pub(super) fn eval(&self, x: &[f64]) -> Result<Eval> {
-        let k = self.gain(x);
         let nf = self.free.len();
+        let nx = self.n_x();
         let m_in = 2 + self.nc;
         let p_out = self.p_plant + self.nc;
         // Per speed: Σ r^p and its gradient, Σ (|u|/U)^q and its gradient.
@@ -541,7 +624,9 @@ impl Problem {
         let per: Vec<Acc> = self
             .speeds
             .par_iter()
-            .map(|sd| -> Result<Acc> {
+            .enumerate()
+            .map(|(s_idx, sd)| -> Result<Acc> {
+                let k = self.gain_at(x, s_idx);
                 let n = sd.a.nrows();
                 let (z, ginv) = response(sd, &k)?;
                 let y: Vec<Complex64> = (0..p_out)
@@ -614,21 +699,21 @@ impl Problem {
                 Ok((sr, gr, sv, gv))
             })
             .collect::<Result<_>>()?;
-        let (mut sr, mut gr, mut sv, mut gv) = (0.0, vec![0.0; nf], 0.0, vec![0.0; nf]);
-        for (a, b, c, d) in per {
+        let (mut sr, mut gr, mut sv, mut gv) = (0.0, vec![0.0; nx], 0.0, vec![0.0; nx]);
+        for (s_idx, (a, b, c, d)) in per.into_iter().enumerate() {
             sr += a;
             sv += c;
-            for q in 0..nf {
-                gr[q] += b[q];
-                gv[q] += d[q];
-            }
+            self.scatter(s_idx, &b, &mut gr);
+            self.scatter(s_idx, &d, &mut gv);
         }
         // Margins: Σ (σ̄ α_min)^q over speeds and frequencies.
         let p = self.p_plant;
         let per_m: Vec<(f64, Vec<f64>)> = self
             .margins
             .par_iter()
-            .map(|md| {
+            .enumerate()
+            .map(|(m_idx, md)| {
+                let k = self.gain_at(x, self.margin_speed_index[m_idx]);
                 let mut s = 0.0;
                 let mut g = vec![0.0; nf];
                 for (h, &w) in md.h.iter().zip(&md.omega) {
@@ -677,19 +762,17 @@ impl Problem {
                 (s, g)
             })
             .collect();
-        let (mut sm, mut gm) = (0.0, vec![0.0; nf]);
-        for (a, b) in per_m {
+        let (mut sm, mut gm) = (0.0, vec![0.0; nx]);
+        for (m_idx, (a, b)) in per_m.into_iter().enumerate() {
             sm += a;
-            for q in 0..nf {
-                gm[q] += b[q];
-            }
+            self.scatter(self.margin_speed_index[m_idx], &b, &mut gm);
         }
         // Aggregates: F = ln(Σ r^p)/p, S = (Σ t^q)^{1/q}.
         let f = sr.ln() / P_RATIO;
         let gf = gr.iter().map(|g| g / (P_RATIO * sr)).collect();
         let norm = |s: f64, g: Vec<f64>| -> (f64, Vec<f64>) {
             if s <= 0.0 {
-                return (0.0, vec![0.0; nf]);
+                return (0.0, vec![0.0; nx]);
             }
             let val = s.powf(1.0 / Q_CON);
             let gg = g.iter().map(|x| val / (Q_CON * s) * x).collect();
@@ -709,12 +792,13 @@ impl Problem {
 
     /// The peaks, voltage and grid disk margin that the gain K_a achieves over `speeds_hz` (the
     /// design speeds, in the order they were built).
-    pub(super) fn achieved(&self, k: &Mat<f64>, speeds_hz: &[f64]) -> Result<Achieved> {
+    pub(super) fn achieved(&self, x: &[f64], speeds_hz: &[f64]) -> Result<Achieved> {
         let p_out = self.p_plant + self.nc;
         let mut peak_ratio = vec![0.0f64; self.peak0.len()];
         let mut peak_speed_hz = vec![0.0f64; self.peak0.len()];
         let mut max_voltage_v = 0.0f64;
-        for (sd, &s_hz) in self.speeds.iter().zip(speeds_hz) {
+        for (s_idx, (sd, &s_hz)) in self.speeds.iter().zip(speeds_hz).enumerate() {
+            let k = &self.gain_at(x, s_idx);
             let (z, _) = response(sd, k)?;
             for (o, [xr, yr]) in sd.pairs.iter().enumerate() {
                 let (a, b) = pair_amplitudes(xr, yr, &z);
@@ -733,7 +817,8 @@ impl Problem {
             }
         }
         let mut worst_sigma = 0.0f64;
-        for md in &self.margins {
+        for (m_idx, md) in self.margins.iter().enumerate() {
+            let k = &self.gain_at(x, self.margin_speed_index[m_idx]);
             for (h, &w) in md.h.iter().zip(&md.omega) {
                 let l = &self.loop_gain(k, w).k * h;
                 worst_sigma = worst_sigma.max(svd_max_2x2(sensitivity_minus_half(&l)).0);
@@ -783,6 +868,8 @@ mod tests {
             floor: 0.5,
             umax: 1.0,
             decay_floor: 0.0,
+            margin_speed_index: Vec::new(),
+            sched: None,
         };
         let k = Mat::from_fn(2 + nc, p + nc, |i, j| {
             let v = ((3 * i + 7 * j) as f64 * 0.37).sin();
