@@ -388,6 +388,12 @@ fn make_axis(lo: f64, hi: f64, log: bool, len: i32, horizontal: bool) -> Axis {
         'outer: for e in 0..4 {
             for m in [1.0, 2.0, 5.0] {
                 let step = m * mag * 10f64.powi(e);
+                // A span near the smallest doubles (fuzz: a 5e-324 V amplitude) makes the step
+                // 0 or subnormal and the tick count unbounded: no ticks rather than a panic.
+                let count = (hi / step).floor() - (lo / step).ceil();
+                if !(step.is_normal() && count.is_finite() && (0.0..=1000.0).contains(&count)) {
+                    continue;
+                }
                 let (k0, k1) = ((lo / step).ceil() as i64, (hi / step).floor() as i64);
                 let t: Vec<f64> = (k0..=k1)
                     .map(|k| {
@@ -404,7 +410,9 @@ fn make_axis(lo: f64, hi: f64, log: bool, len: i32, horizontal: bool) -> Axis {
                     found = true;
                     let sub = if m == 2.0 { step / 4.0 } else { step / 5.0 };
                     let (j0, j1) = ((lo / sub).ceil() as i64, (hi / sub).floor() as i64);
-                    ax.light = (j0..=j1).map(|j| j as f64 * sub).collect();
+                    if sub.is_normal() && j1.saturating_sub(j0) <= 10_000 {
+                        ax.light = (j0..=j1).map(|j| j as f64 * sub).collect();
+                    }
                     ax.ticks = t;
                     break 'outer;
                 }
@@ -1071,6 +1079,21 @@ pub fn write_svg(path: &Path, title: &str, panels: &[Panel], cols: usize) -> Res
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Spans at the bottom of the doubles (the fuzz found a 5e-324 V amplitude plotted) give an
+    /// axis without ticks, not an unbounded tick count (it panicked with "capacity overflow").
+    #[test]
+    fn subnormal_spans_do_not_panic() {
+        for (lo, hi) in [
+            (0.0, 5e-324),
+            (-5e-324, 5e-324),
+            (1.0, 1.0 + 2.3e-16),
+            (-1e-310, 1e-310),
+        ] {
+            let ax = make_axis(lo, hi, false, 400, true);
+            assert!(ax.ticks.len() <= 1000 && ax.light.len() <= 10_001, "{lo}..{hi}");
+        }
+    }
 
     #[test]
     fn ticks_use_one_notation_per_axis_and_zero_for_rounding() {
