@@ -165,12 +165,7 @@ pub(super) fn design(a: &DesignArgs, check_speeds: &[f64]) -> anyhow::Result<()>
             ),
             &dd,
         );
-        let change: Vec<String> = dd
-            .output_names
-            .iter()
-            .zip(dd.peak_ratio.iter().zip(&d.peak_ratio))
-            .map(|(n, (r, r0))| format!("{n} {:.1} % → {:.1} %", 100.0 * r0, 100.0 * r))
-            .collect();
+
         if dd
             .peak_ratio
             .iter()
@@ -183,7 +178,10 @@ pub(super) fn design(a: &DesignArgs, check_speeds: &[f64]) -> anyhow::Result<()>
                 a.controller_states
             );
         } else {
-            println!("against the static gain: {}", change.join(", "));
+            println!(
+                "against the static gain: {}",
+                pair_changes(&dd.output_names, &d.peak_ratio, &dd.peak_ratio)
+            );
         }
         let k = dd
             .controller
@@ -352,19 +350,14 @@ fn schedule(
             &pb,
         )?;
         pb.finish();
-        let each: Vec<String> = sd
-            .output_names
-            .iter()
-            .zip(sd.peak_ratio.iter().zip(&sd.start_peak_ratio))
-            .map(|(n, (r, r0))| format!("{n} {:.1} % → {:.1} %", 100.0 * r0, 100.0 * r))
-            .collect();
+
         if sd.improved {
             println!(
                 "schedule designed jointly over {} points (goal {}, {} iterations); against the constant gain: {}; |U_V| ≤ {:.3} V; disk margin on the design grid ≥ {:.3}",
                 points.len(),
                 goal.as_str(),
                 sd.iterations,
-                each.join(", "),
+                pair_changes(&sd.output_names, &sd.start_peak_ratio, &sd.peak_ratio),
                 sd.max_voltage_v,
                 sd.grid_disk_margin
             );
@@ -542,4 +535,14 @@ fn print_authority_bound(
     );
     eprintln!("  per output pair: {}", alone.join(", "));
     Ok(())
+}
+
+/// `name a % → b %` for each output pair, from the start's peak ratios to the result's.
+fn pair_changes(names: &[String], from: &[f64], to: &[f64]) -> String {
+    names
+        .iter()
+        .zip(from.iter().zip(to))
+        .map(|(n, (r0, r))| format!("{n} {:.1} % → {:.1} %", 100.0 * r0, 100.0 * r))
+        .collect::<Vec<_>>()
+        .join(", ")
 }

@@ -211,11 +211,12 @@ pub fn schedule_to_c(
     Ok(CCode { header: h, source: c })
 }
 
-/// Linear interpolation of a gain table (the Rust side of [`schedule_to_c`], same formula and
-/// clamping): `D(σ) = (1 − w) D_k + w D_{k+1}`.
-pub fn interpolate_schedule(points: &[f64], gains: &[Mat<f64>], sigma: f64) -> Mat<f64> {
+/// Where `sigma` falls in the increasing `points`: (k, w) with the interpolated value
+/// `(1 − w) g_k + w g_{k+1}` (w = 0 at or below the first point and for one point, w = 1 at or
+/// above the last) — the formula of [`interpolate_schedule`] and of the generated C.
+pub fn schedule_weight(points: &[f64], sigma: f64) -> (usize, f64) {
     let np = points.len();
-    let (k, w) = if sigma <= points[0] || np == 1 {
+    if sigma <= points[0] || np == 1 {
         (0, 0.0)
     } else if sigma >= points[np - 1] {
         (np - 2, 1.0)
@@ -225,7 +226,13 @@ pub fn interpolate_schedule(points: &[f64], gains: &[Mat<f64>], sigma: f64) -> M
             k += 1;
         }
         (k, (sigma - points[k]) / (points[k + 1] - points[k]))
-    };
+    }
+}
+
+/// Linear interpolation of a gain table (the Rust side of [`schedule_to_c`], same formula and
+/// clamping): `D(σ) = (1 − w) D_k + w D_{k+1}`.
+pub fn interpolate_schedule(points: &[f64], gains: &[Mat<f64>], sigma: f64) -> Mat<f64> {
+    let (k, w) = schedule_weight(points, sigma);
     let g = &gains[k];
     Mat::from_fn(g.nrows(), g.ncols(), |i, j| {
         let d = g[(i, j)];

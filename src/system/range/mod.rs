@@ -80,6 +80,17 @@ pub enum DynamicGoal {
 }
 
 impl DynamicGoal {
+    /// Whether the peak ratios `r` beat the start's `r0` by this goal, `r` measured as the
+    /// design optimises it: `EveryPair` against the start's own ratios (every one below 1),
+    /// `Worst` against the open loop (the largest below the start's largest).
+    fn beats(&self, r: &[f64], r0: &[f64]) -> bool {
+        let worst = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+        match self {
+            DynamicGoal::EveryPair => r.iter().all(|v| *v < 1.0),
+            DynamicGoal::Worst => worst(r) < worst(r0),
+        }
+    }
+
     /// `every-pair` or `worst`.
     pub fn as_str(&self) -> &'static str {
         match self {
@@ -192,10 +203,9 @@ fn finish(
     opts: &RangeOptions,
     names: Vec<String>,
     iterations: usize,
-    f0: f64,
+    objective: (f64, f64),
 ) -> Result<RangeDesign> {
     let k = pb.gain(x);
-    let e = pb.eval(x)?;
     let got = pb.achieved(x, &opts.speeds_hz)?;
     let p = pb.p_plant;
     let gain = k.subrows(0, 2).subcols(0, p).to_owned();
@@ -216,7 +226,7 @@ fn finish(
         max_voltage_v: got.max_voltage_v,
         max_re_per_s: pb.max_re(x)?,
         iterations,
-        objective: (f0, e.f),
+        objective,
     })
 }
 
@@ -251,7 +261,8 @@ pub fn design_over_speeds(
         x = xn;
         iterations += it;
     }
-    finish(&pb, &x, opts, names, iterations, f0)
+    let f_end = pb.eval(&x)?.f;
+    finish(&pb, &x, opts, names, iterations, (f0, f_end))
 }
 
 /// Largest number of controller states [`design_dynamic_over_speeds`] takes.
@@ -352,14 +363,7 @@ pub fn design_dynamic_over_speeds(
         Some((x, f)) if f < f_start => {
             // Kept if it beats the static design by the goal's measure, on the true maxima.
             let r = pb.achieved(&x, &opts.speeds_hz)?.peak_ratio;
-            let better = match goal {
-                DynamicGoal::EveryPair => r.iter().all(|v| *v < 1.0),
-                DynamicGoal::Worst => {
-                    let w = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-                    w(&r) < w(&static_ratio)
-                }
-            };
-            if better {
+            if goal.beats(&r, &static_ratio) {
                 x
             } else {
                 x_static
@@ -369,9 +373,7 @@ pub fn design_dynamic_over_speeds(
     };
     let f_end = pb.eval(&x)?.f;
     pb.peak0 = peak0;
-    let mut design = finish(&pb, &x, opts, names, iterations, f_start)?;
-    design.objective = (f_start, f_end);
-    Ok(design)
+    finish(&pb, &x, opts, names, iterations, (f_start, f_end))
 }
 
 /// A gain schedule's range design settings ([`design_schedule_over_speeds`]).
@@ -432,16 +434,17 @@ pub fn design_schedule_over_speeds(
 ) -> Result<ScheduleDesign> {
     opts.validate()?;
     let pts = &schedule.points_hz;
-    if pts.is_empty()
-        || pts.len() > MAX_SCHEDULE_POINTS
-        || pts.iter().any(|v| !(v.is_finite() && *v >= 0.0))
-        || pts.windows(2).any(|w| w[1] <= w[0])
-    {
+    if pts.len() > MAX_SCHEDULE_POINTS {
         return Err(Error::invalid(
             "schedule points",
-            format!("{pts:?}: need 1 to {MAX_SCHEDULE_POINTS} finite, increasing speeds (Hz) >= 0"),
+            format!("{} points: at most {MAX_SCHEDULE_POINTS}", pts.len()),
         ));
     }
+    // Points (finite, ≥ 0, strictly increasing) and start gain as any schedule file's.
+    super::controller::check_schedule(&super::schedule::GainSchedule {
+        speeds_hz: pts.clone(),
+        gains: vec![start.clone(); pts.len()],
+    })?;
     super::coupled::check_compatible(rotor, actuator, pair_outputs)?;
     let (mut pb, names) = build(rotor, actuator, pair_outputs, opts, 0)?;
     let p = pb.p_plant;
@@ -470,12 +473,7 @@ pub fn design_schedule_over_speeds(
         };
     let f_end = pb.eval(&x)?.f;
     let r = pb.achieved(&x, &opts.speeds_hz)?.peak_ratio;
-    let worst = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-    let improved = f_end < f_start
-        && match schedule.goal {
-            DynamicGoal::EveryPair => r.iter().all(|v| *v < 1.0),
-            DynamicGoal::Worst => worst(&r) < worst(&const_ratio),
-        };
+    let improved = f_end < f_start && schedule.goal.beats(&r, &const_ratio);
     let (x, f_end) = if improved { (x, f_end) } else { (x_const, f_start) };
     pb.peak0 = peak0;
     let got = pb.achieved(&x, &opts.speeds_hz)?;

@@ -85,20 +85,18 @@ pub(super) struct Sched {
 }
 
 impl Sched {
-    /// Weights at `speeds_hz` for the increasing `points_hz`.
+    /// Weights at `speeds_hz` for the increasing `points_hz`
+    /// ([`crate::lti::c_code::schedule_weight`], the analyses' interpolation).
     pub(super) fn new(points_hz: &[f64], speeds_hz: &[f64]) -> Self {
         let n = points_hz.len();
         let at_speed = speeds_hz
             .iter()
             .map(|&s| {
-                if n == 1 || s <= points_hz[0] {
-                    [(0, 1.0), (0, 0.0)]
-                } else if s >= points_hz[n - 1] {
-                    [(n - 1, 1.0), (n - 1, 0.0)]
+                let (k, w) = crate::lti::c_code::schedule_weight(points_hz, s);
+                if w == 0.0 {
+                    [(k, 1.0), (k, 0.0)]
                 } else {
-                    let k = points_hz.windows(2).position(|w| s <= w[1]).unwrap_or(n - 2);
-                    let t = (s - points_hz[k]) / (points_hz[k + 1] - points_hz[k]);
-                    [(k, 1.0 - t), (k + 1, t)]
+                    [(k, 1.0 - w), (k + 1, w)]
                 }
             })
             .collect();
