@@ -191,8 +191,26 @@ impl BandLu {
     }
 
     /// Factorise the stored matrix in place (partial pivoting by |re| + |im|, as LAPACK).
-    /// `Err(j)`: the pivot of column j is exactly zero (the matrix is singular).
+    /// `Err(j)`: the pivot of column j is exactly zero (the matrix is singular). On x86-64
+    /// with AVX2 and FMA (detected at run time) the same code is compiled for those
+    /// instructions: identical operations, a wider register file.
     pub fn factor(&mut self) -> Result<(), usize> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports the features the function is compiled for (checked above).
+            return unsafe { self.factor_avx2() };
+        }
+        self.factor_portable()
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn factor_avx2(&mut self) -> Result<(), usize> {
+        self.factor_portable()
+    }
+
+    #[inline(always)]
+    fn factor_portable(&mut self) -> Result<(), usize> {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let ldab = 2 * kl + ku + 1;
         let kv = kl + ku;
@@ -251,8 +269,25 @@ impl BandLu {
         }
     }
 
-    /// Solve A x = b in place with the factorisation (b in the banded order).
+    /// Solve A x = b in place with the factorisation (b in the banded order); AVX2 + FMA
+    /// code where the CPU has them, as [`BandLu::factor`].
     pub fn solve_in_place(&self, b: &mut [C]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports the features the function is compiled for (checked above).
+            return unsafe { self.solve_avx2(b) };
+        }
+        self.solve_portable(b)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn solve_avx2(&self, b: &mut [C]) {
+        self.solve_portable(b)
+    }
+
+    #[inline(always)]
+    fn solve_portable(&self, b: &mut [C]) {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let ldab = 2 * kl + ku + 1;
         let kv = kl + ku;

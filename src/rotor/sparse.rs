@@ -410,19 +410,20 @@ impl SparseRotor {
         y
     }
 
-    /// y = (α·M + β·P(Ω)) x for complex α, β (used by the shift-invert operator).
-    pub fn apply_mass_damping(
+    /// y = (α·M + β·P(Ω)) x for α, β and x real or complex (used by the shift-invert
+    /// operator).
+    pub fn apply_mass_damping<T: super::krylov::Field>(
         &self,
-        alpha: Complex64,
-        beta: Complex64,
+        alpha: T,
+        beta: T,
         speed_rad_s: f64,
-        x: &[Complex64],
-        y: &mut [Complex64],
+        x: &[T],
+        y: &mut [T],
     ) {
-        y.iter_mut().for_each(|v| *v = Complex64::new(0.0, 0.0));
+        y.iter_mut().for_each(|v| *v = T::default());
         for j in 0..self.n {
             let xj = x[j];
-            if xj == Complex64::new(0.0, 0.0) {
+            if xj == T::default() {
                 continue;
             }
             for p in self.col_ptr[j]..self.col_ptr[j + 1] {
@@ -686,6 +687,18 @@ impl ZFactor<'_> {
             }
         }
         b.iter().all(|c| c.re.is_finite() && c.im.is_finite())
+    }
+
+    /// Solve Z x = b in place for a real b when Z is real (factorised at a real s); `false` if
+    /// the result is not finite. `scratch` holds the complex copy.
+    pub fn solve_real_in_place(&self, b: &mut [f64], scratch: &mut Vec<Complex64>) -> bool {
+        scratch.clear();
+        scratch.extend(b.iter().map(|&v| Complex64::new(v, 0.0)));
+        let ok = self.solve_in_place(scratch);
+        for (bi, s) in b.iter_mut().zip(scratch.iter()) {
+            *bi = s.re;
+        }
+        ok
     }
 }
 

@@ -12,7 +12,7 @@
 //! the matrices themselves, not from the Krylov recurrence). Cost: one LU of Z(σ) (O(N) for
 //! a banded FE rotor) and a few dozen solves and orthogonalisations of 2f-vectors per mode.
 
-use super::krylov::{largest_eigenpairs, KrylovOptions};
+use super::krylov::{largest_eigenpairs, Field, KrylovOptions, RitzPair};
 use super::modal::{backward_error, build_mode, whirl_probes_of, Mode};
 use super::sparse::{SparseRotor, ZSolver};
 use crate::error::{Error, Result};
@@ -97,30 +97,23 @@ pub fn modes_sparse(
         if opts.n_wanted >= opts.basis {
             opts.n_wanted = opts.basis - 1;
         }
-        let mut t1 = vec![C::new(0.0, 0.0); f];
-        let mut t2 = vec![C::new(0.0, 0.0); f];
-        let mut apply = |x: &[C], y: &mut [C]| -> Result<()> {
-            let (x1, x2) = x.split_at(f);
-            model.apply_mass_damping(sigma, C::new(1.0, 0.0), speed_rad_s, x1, &mut t1);
-            model.apply_mass_damping(C::new(1.0, 0.0), C::new(0.0, 0.0), speed_rad_s, x2, &mut t2);
-            let (y1, y2) = y.split_at_mut(f);
-            for i in 0..f {
-                y1[i] = -(t1[i] + t2[i]);
+        let pairs = if sigma.im == 0.0 {
+            // a real shift: real operator, real Krylov vectors
+            let mut scratch = Vec::with_capacity(f);
+            let mut solve = |y: &mut [f64]| factor.solve_real_in_place(y, &mut scratch);
+            match shift_invert_pairs(model, sigma.re, speed_rad_s, &mut solve, &opts) {
+                Ok(p) => p,
+                // a nearly double eigenvalue that does not settle in real arithmetic (or any
+                // other failure): the complex iteration, which keeps converged Schur blocks
+                Err(_) => {
+                    let mut solve = |y: &mut [C]| factor.solve_in_place(y);
+                    shift_invert_pairs(model, sigma, speed_rad_s, &mut solve, &opts)?
+                }
             }
-            if !factor.solve_in_place(y1) {
-                return Err(Error::numerical(
-                    "sparse modal analysis",
-                    format!("Z(σ) is numerically singular at σ = {sigma:.6e} (an eigenvalue at the shift)"),
-                ));
-            }
-            for i in 0..f {
-                y2[i] = x1[i] + sigma * y1[i];
-            }
-            Ok(())
+        } else {
+            let mut solve = |y: &mut [C]| factor.solve_in_place(y);
+            shift_invert_pairs(model, sigma, speed_rad_s, &mut solve, &opts)?
         };
-        let mut rng = crate::rng::Xoshiro256::seed_from_u64(11);
-        let start: Vec<C> = (0..2 * f).map(|_| C::new(rng.normal(), rng.normal())).collect();
-        let pairs = largest_eigenpairs(2 * f, &mut apply, start, &opts)?;
         let lam_scale = pairs
             .iter()
             .map(|p| (sigma + 1.0 / p.value).norm())
@@ -152,4 +145,45 @@ pub fn modes_sparse(
         }
         n_wanted *= 2;
     }
+}
+
+/// The eigenpairs of largest |θ| of S = (A − σB)⁻¹B (module doc) with vectors of the field of
+/// σ: for x = [x₁; x₂], u = −Z(σ)⁻¹((P + σM)x₁ + Mx₂), S x = [u; x₁ + σu]. `solve` applies
+/// Z(σ)⁻¹ in place (false: not finite).
+fn shift_invert_pairs<T: Field>(
+    model: &SparseRotor,
+    sigma: T,
+    speed_rad_s: f64,
+    solve: &mut dyn FnMut(&mut [T]) -> bool,
+    opts: &KrylovOptions,
+) -> Result<Vec<RitzPair>> {
+    let f = model.n_dof();
+    let (zero, one) = (T::default(), T::from_c(C::new(1.0, 0.0)));
+    let mut t1 = vec![zero; f];
+    let mut t2 = vec![zero; f];
+    let mut apply = |x: &[T], y: &mut [T]| -> Result<()> {
+        let (x1, x2) = x.split_at(f);
+        model.apply_mass_damping(sigma, one, speed_rad_s, x1, &mut t1);
+        model.apply_mass_damping(one, zero, speed_rad_s, x2, &mut t2);
+        let (y1, y2) = y.split_at_mut(f);
+        for i in 0..f {
+            y1[i] = -(t1[i] + t2[i]);
+        }
+        if !solve(y1) {
+            return Err(Error::numerical(
+                "sparse modal analysis",
+                format!(
+                    "Z(σ) is numerically singular at σ = {:.6e} (an eigenvalue at the shift)",
+                    sigma.to_c()
+                ),
+            ));
+        }
+        for i in 0..f {
+            y2[i] = x1[i] + sigma * y1[i];
+        }
+        Ok(())
+    };
+    let mut rng = crate::rng::Xoshiro256::seed_from_u64(11);
+    let start: Vec<T> = (0..2 * f).map(|_| T::random(&mut rng)).collect();
+    largest_eigenpairs(2 * f, &mut apply, start, opts)
 }
