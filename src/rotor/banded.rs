@@ -286,14 +286,39 @@ impl BandLu {
         self.solve_portable(b)
     }
 
+    /// As [`BandLu::solve_in_place`] where only entries `keep_from..` of x are wanted and `b`
+    /// is zero before `b_from`: the forward elimination starts `kl` rows before `b_from` (an
+    /// earlier row interchange swaps two zeros, an earlier elimination step adds zero) and the
+    /// back substitution stops at `keep_from`, whose entries need only later ones. Entries of
+    /// `b` before `keep_from` are left as partial sums, not solution values.
+    pub fn solve_range_in_place(&self, b: &mut [C], b_from: usize, keep_from: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports the features the function is compiled for (checked above).
+            return unsafe { self.solve_range_avx2(b, b_from, keep_from) };
+        }
+        self.solve_range(b, b_from, keep_from)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn solve_range_avx2(&self, b: &mut [C], b_from: usize, keep_from: usize) {
+        self.solve_range(b, b_from, keep_from)
+    }
+
     #[inline(always)]
     fn solve_portable(&self, b: &mut [C]) {
+        self.solve_range(b, 0, 0)
+    }
+
+    #[inline(always)]
+    fn solve_range(&self, b: &mut [C], b_from: usize, keep_from: usize) {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let ldab = 2 * kl + ku + 1;
         let kv = kl + ku;
         // L: row interchanges and unit lower elimination
         if kl > 0 {
-            for j in 0..n.saturating_sub(1) {
+            for j in b_from.saturating_sub(kl)..n.saturating_sub(1) {
                 let lm = kl.min(n - 1 - j);
                 let l = self.ipiv[j];
                 if l != j {
@@ -307,7 +332,7 @@ impl BandLu {
             }
         }
         // U: upper triangular with kv superdiagonals, by columns
-        for j in (0..n).rev() {
+        for j in (keep_from.min(n)..n).rev() {
             let col = j * ldab + kv;
             let bj = b[j] / self.ab[col];
             b[j] = bj;
@@ -410,6 +435,36 @@ mod tests {
 
     /// A banded matrix whose last coordinate is coupled to the first (a "link" numbered far
     /// away) is renumbered by reverse Cuthill–McKee to a narrow band, and still solves to 1e-12.
+    /// The ranged solve gives the full solve's entries from `keep_from` on, bit for bit, for a
+    /// right-hand side that is zero before `b_from` (rows interchanged on the way: pivoting).
+    #[test]
+    fn ranged_solve_equals_full_solve_on_the_kept_entries() {
+        let (n, kl, ku) = (60, 5, 3);
+        let a = random_banded(n, kl, ku, 21);
+        let (_plan, mut lu) = loaded(&a);
+        lu.factor().unwrap();
+        for (b_from, keep_from) in [(0, 0), (17, 0), (0, 31), (25, 40), (59, 59), (3, 58)] {
+            let b: Vec<C> = (0..n)
+                .map(|i| {
+                    if i < b_from {
+                        C::new(0.0, 0.0)
+                    } else {
+                        C::new(1.0 + i as f64, -0.5)
+                    }
+                })
+                .collect();
+            let mut full = b.clone();
+            lu.solve_in_place(&mut full);
+            let mut part = b.clone();
+            lu.solve_range_in_place(&mut part, b_from, keep_from);
+            assert_eq!(
+                &full[keep_from..],
+                &part[keep_from..],
+                "b_from {b_from}, keep_from {keep_from}"
+            );
+        }
+    }
+
     #[test]
     fn far_coupling_is_renumbered() {
         let n = 200;

@@ -689,6 +689,40 @@ impl ZFactor<'_> {
         b.iter().all(|c| c.re.is_finite() && c.im.is_finite())
     }
 
+    /// Solve Z x = b in place where only the entries `needed` of x are wanted (the banded LU
+    /// then skips the elimination steps before b's first non-zero and the back substitution
+    /// after the last needed entry: the same values, bit for bit, as [`ZFactor::solve_in_place`]);
+    /// the other entries of `b` are left undefined. `false` if a needed entry is not finite.
+    pub fn solve_for(&self, b: &mut [Complex64], needed: &[usize]) -> bool {
+        let zero = Complex64::new(0.0, 0.0);
+        match self {
+            ZFactor::Band { lu, plan } => {
+                let at = |i: usize| plan.new_of.as_ref().map_or(i, |p| p[i]);
+                let b_from = (0..b.len())
+                    .filter(|&i| b[i] != zero)
+                    .map(at)
+                    .min()
+                    .unwrap_or(b.len());
+                let keep_from = needed.iter().map(|&i| at(i)).min().unwrap_or(b.len());
+                match &plan.new_of {
+                    None => lu.solve_range_in_place(b, b_from, keep_from),
+                    Some(p) => {
+                        let mut x = vec![zero; b.len()];
+                        for (i, &bi) in b.iter().enumerate() {
+                            x[p[i]] = bi;
+                        }
+                        lu.solve_range_in_place(&mut x, b_from, keep_from);
+                        for (i, bi) in b.iter_mut().enumerate() {
+                            *bi = x[p[i]];
+                        }
+                    }
+                }
+                needed.iter().all(|&i| b[i].re.is_finite() && b[i].im.is_finite())
+            }
+            ZFactor::General(_) => self.solve_in_place(b),
+        }
+    }
+
     /// Solve Z x = b in place for a real b when Z is real (factorised at a real s); `false` if
     /// the result is not finite. `scratch` holds the complex copy.
     pub fn solve_real_in_place(&self, b: &mut [f64], scratch: &mut Vec<Complex64>) -> bool {

@@ -178,7 +178,11 @@ fn check_inputs(f: usize, unbalance: &[Complex64], probe: &Probe, speeds_hz: &[f
 /// As [`unbalance_response`] for a [`SparseRotor`]: one sparse complex LU of
 /// Z(iΩ) = Q(Ω) − Ω²M + iΩP(Ω) per speed (exact, no reduction), the fill-reducing analysis
 /// done once; speeds in parallel, each worker holding one factorisation (memory O(N) per
-/// worker). The size guard runs first.
+/// worker). Only the probe's entries of X are solved for ([`ZFactor::solve_for`]: the
+/// elimination starts at the first unbalanced coordinate, the back substitution stops at the
+/// probe; exact, the same values). The size guard runs first.
+///
+/// [`ZFactor::solve_for`]: super::sparse::ZFactor::solve_for
 pub fn unbalance_response_sparse(
     model: &SparseRotor,
     probe: &Probe,
@@ -202,6 +206,7 @@ pub fn unbalance_response_sparse(
             .map(|k| (k, probe[(r, k)]))
             .collect()
     });
+    let needed: Vec<usize> = rows.iter().flatten().map(|&(k, _)| k).collect();
     speeds_hz
         .par_iter()
         .map_init(
@@ -213,7 +218,7 @@ pub fn unbalance_response_sparse(
                 for (xi, u) in x.iter_mut().zip(&model.unbalance) {
                     *xi = u * (w * w);
                 }
-                if !lu.solve_in_place(x) {
+                if !lu.solve_for(x, &needed) {
                     return Err(Error::numerical(
                         "unbalance response",
                         format!(
