@@ -112,8 +112,16 @@ pub struct CoupledSystem {
 pub fn check_compatible(rotor: &RotorModel, actuator: &ActuatorParams, extra: &[OutputRow]) -> Result<()> {
     actuator.validate()?;
     rotor.validate()?;
-    let f = rotor.n_dof();
-    let j = rotor.bearing_jacobian();
+    check_bearing_and_outputs(rotor.bearing_jacobian().as_ref(), rotor.n_dof(), extra)
+}
+
+/// The actuator bearing's J_L (2×f, neither row all zeros: the bearing must move) and the
+/// extra output rows (f coefficients each) of a rotor with f coordinates, dense or sparse.
+pub(crate) fn check_bearing_and_outputs(
+    j: faer::MatRef<'_, f64>,
+    f: usize,
+    extra: &[OutputRow],
+) -> Result<()> {
     if j.nrows() != 2 || j.ncols() != f {
         return Err(Error::invalid(
             "bearing_jacobian",

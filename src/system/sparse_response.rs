@@ -46,25 +46,7 @@ pub fn unbalance_response_sparse(
     rotor.validate()?;
     let f = rotor.n_dof();
     let jl = &rotor.bearing_jacobian;
-    for r in 0..2 {
-        if (0..f).all(|c| jl[(r, c)] == 0.0) {
-            return Err(Error::invalid(
-                "bearing_jacobian",
-                format!(
-                    "row {r} ({}) is all zeros: the actuator bearing does not move",
-                    ["x_L", "y_L"][r]
-                ),
-            ));
-        }
-    }
-    for o in extra {
-        if o.row.len() != f {
-            return Err(Error::invalid(
-                format!("output `{}`", o.name),
-                format!("has {} coefficients, expected {f}", o.row.len()),
-            ));
-        }
-    }
+    super::coupled::check_bearing_and_outputs(jl.as_ref(), f, extra)?;
     if let Some(&i) = keep_coords.iter().find(|&&i| i >= f) {
         return Err(Error::invalid("coordinate", format!("index {i} >= f = {f}")));
     }
