@@ -80,8 +80,8 @@ fn benches(c: &mut Criterion) {
         let sys = random_system(n);
         let fr = sys.freq_response(&freqs_hz).unwrap();
         eprintln!(
-            "n = {n}: {} of 1000 points modal, {} dense fallbacks",
-            fr.modal_points, fr.fallbacks
+            "n = {n}: {} of 1000 points modal, {} rescued in the state coordinates, {} dense fallbacks",
+            fr.modal_points, fr.rescued_points, fr.fallbacks
         );
         g.bench_function(format!("frf_n{n}_2x2_1000_freqs"), |b| {
             b.iter(|| sys.freq_response(black_box(&freqs_hz)).unwrap())

@@ -18,10 +18,16 @@
 //! Hessenberg solves and each point costs O(n·m·p); a point whose backward-error bound exceeds
 //! [`super::modal_response::MODAL_BACKWARD_ERROR_TOL`] or whose estimated forward error (the
 //! cancellation in the modal sum) exceeds [`super::modal_response::MODAL_FORWARD_ERROR_TOL`]
-//! is recomputed on the Hessenberg path (then, if need be, densely). Both forms are built lazily, on first use.
+//! is re-solved in the state coordinates ([`super::modal_refine`]: `x = V y`, iterative
+//! refinement against sI − A itself, accepted on a measured componentwise backward error
+//! ≤ √(n+2)·ε and counted in [`FreqResponse::rescued_points`]; the failing points of a chunk
+//! together), and only where that does not converge on the Hessenberg path (then, if need be,
+//! densely). Both forms are built lazily, on first use: on the issue-12 systems the Hessenberg
+//! form is no longer needed at all.
 
 use super::balance::balance_in_place;
 use super::hessenberg::hessenberg;
+use super::modal_refine::{rescue, StateSystem};
 use super::modal_response::{
     ModalForm, ModalScratch, MODAL_BACKWARD_ERROR_TOL, MODAL_FORWARD_ERROR_TOL, MODAL_MAX_COND,
 };
@@ -84,8 +90,12 @@ pub struct FreqResponse {
     pub values: Vec<Complex64>,
     /// Number of points that failed the backward-error check and were recomputed densely.
     pub fallbacks: usize,
-    /// Number of points computed on the modal path (the others: Hessenberg or dense).
+    /// Number of points accepted on the modal path by its checks.
     pub modal_points: usize,
+    /// Number of points that failed the modal checks and were accepted in the state
+    /// coordinates instead (measured backward error, [`super::modal_refine`]); the rest of the
+    /// points are Hessenberg or dense ones.
+    pub rescued_points: usize,
     /// Largest backward error of the accepted fast-path solutions (measured on the Hessenberg
     /// path, the right-hand-side backward-error bound on the modal path).
     pub max_backward_error: f64,
@@ -105,8 +115,15 @@ impl FreqResponse {
     }
 }
 
-/// One chunk's values, dense fallbacks, largest backward error and modal point count.
-type ChunkOut = (Vec<Complex64>, usize, f64, usize);
+/// One chunk's values and counts.
+#[derive(Debug, Default)]
+struct ChunkOut {
+    values: Vec<Complex64>,
+    fallbacks: usize,
+    max_berr: f64,
+    modal_points: usize,
+    rescued_points: usize,
+}
 
 /// The Hessenberg form of a balanced system, row-major.
 #[derive(Debug, Clone)]
@@ -141,6 +158,8 @@ pub struct FreqResponseEvaluator {
     b_bal: Mat<f64>,
     c_bal: Mat<f64>,
     d: Vec<f64>,
+    /// Σ_l |a_il| per row of the balanced A (for ‖sI − A‖∞ of the rescued modal points).
+    row_abs: Vec<f64>,
     hess: OnceLock<HessForm>,
     modal: OnceLock<Option<ModalForm>>,
     /// The original system, for the dense fallback.
@@ -160,6 +179,7 @@ impl FreqResponseEvaluator {
         let scale = balance_in_place(&mut a);
         let b_bal = Mat::from_fn(n, m, |i, j| sys.b[(i, j)] / scale[i]);
         let c_bal = Mat::from_fn(p, n, |i, j| sys.c[(i, j)] * scale[j]);
+        let row_abs = (0..n).map(|i| (0..n).map(|j| a[(i, j)].abs()).sum()).collect();
         FreqResponseEvaluator {
             n,
             m,
@@ -168,6 +188,7 @@ impl FreqResponseEvaluator {
             b_bal,
             c_bal,
             d: row_major(&sys.d),
+            row_abs,
             hess: OnceLock::new(),
             modal: OnceLock::new(),
             sys: sys.clone(),
@@ -342,6 +363,31 @@ impl FreqResponseEvaluator {
         (g, berr)
     }
 
+    /// G(s) into `dst` by the Hessenberg solve, or densely where its backward error is too
+    /// large (counted in `c`).
+    fn eval_slow(
+        &self,
+        s: Complex64,
+        dst: &mut [Complex64],
+        work: &mut Vec<Complex64>,
+        c: &mut ChunkOut,
+    ) -> Result<()> {
+        let (g, berr) = self.eval_hessenberg(s, work);
+        if berr <= self.tol && g.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
+            c.max_berr = c.max_berr.max(berr);
+            dst.copy_from_slice(&g);
+        } else {
+            c.fallbacks += 1;
+            let gd = eval_dense(&self.sys, s)?;
+            for i in 0..self.p {
+                for j in 0..self.m {
+                    dst[i * self.m + j] = gd[(i, j)];
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Frequency response at `freqs_hz` (Hz). Runs in parallel over frequencies.
     pub fn eval_hz(&self, freqs_hz: &[f64]) -> Result<FreqResponse> {
         if let Some(f) = freqs_hz.iter().find(|f| !f.is_finite()) {
@@ -354,36 +400,55 @@ impl FreqResponseEvaluator {
             let mut work = Vec::new();
             let mut scratch = ModalScratch::default();
             let mut gm = vec![Complex64::new(0.0, 0.0); pm];
-            let mut out = Vec::with_capacity(fs.len() * pm);
-            let mut fallbacks = 0;
-            let mut modal_points = 0;
-            let mut max_berr: f64 = 0.0;
-            for &f in fs {
+            let mut out = vec![Complex64::new(0.0, 0.0); fs.len() * pm];
+            let mut c = ChunkOut::default();
+            // Points (index in fs) that failed the modal checks: rescued together in the state
+            // coordinates (super::modal_refine), the rest on the Hessenberg path.
+            let mut failed = Vec::new();
+            for (k, &f) in fs.iter().enumerate() {
                 let s = Complex64::new(0.0, 2.0 * std::f64::consts::PI * f);
                 if let Some(mf) = modal {
                     let bound = mf.eval(s, &mut gm, &mut scratch);
                     if bound.forward <= self.modal_tol && bound.backward <= MODAL_BACKWARD_ERROR_TOL {
-                        max_berr = max_berr.max(bound.backward);
-                        modal_points += 1;
-                        out.extend_from_slice(&gm);
+                        c.max_berr = c.max_berr.max(bound.backward);
+                        c.modal_points += 1;
+                        out[k * pm..(k + 1) * pm].copy_from_slice(&gm);
+                        continue;
+                    }
+                    if self.tol > 0.0 {
+                        failed.push(k);
                         continue;
                     }
                 }
-                let (g, berr) = self.eval_hessenberg(s, &mut work);
-                if berr <= self.tol && g.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
-                    max_berr = max_berr.max(berr);
-                    out.extend_from_slice(&g);
-                } else {
-                    fallbacks += 1;
-                    let gd = eval_dense(&self.sys, s)?;
-                    for i in 0..self.p {
-                        for j in 0..self.m {
-                            out.push(gd[(i, j)]);
+                self.eval_slow(s, &mut out[k * pm..(k + 1) * pm], &mut work, &mut c)?;
+            }
+            if let (Some(mf), false) = (modal, failed.is_empty()) {
+                let ss: Vec<Complex64> = failed
+                    .iter()
+                    .map(|&k| Complex64::new(0.0, 2.0 * std::f64::consts::PI * fs[k]))
+                    .collect();
+                let sys = StateSystem {
+                    a: self.a_bal.as_ref(),
+                    b: self.b_bal.as_ref(),
+                    c: self.c_bal.as_ref(),
+                    d: &self.d,
+                    row_abs: &self.row_abs,
+                    tol: self.tol,
+                };
+                for ((&k, &s), r) in failed.iter().zip(&ss).zip(rescue(mf, &sys, &ss)) {
+                    let dst = &mut out[k * pm..(k + 1) * pm];
+                    match r {
+                        Some(r) => {
+                            c.max_berr = c.max_berr.max(r.backward);
+                            c.rescued_points += 1;
+                            dst.copy_from_slice(&r.g);
                         }
+                        None => self.eval_slow(s, dst, &mut work, &mut c)?,
                     }
                 }
             }
-            Ok((out, fallbacks, max_berr, modal_points))
+            c.values = out;
+            Ok(c)
         };
         // One chunk (a single point while refining a crossing, say) runs on this thread: rayon's
         // dispatch would cost more than the solve.
@@ -393,15 +458,15 @@ impl FreqResponseEvaluator {
             freqs_hz.par_chunks(chunk).map(one_chunk).collect()
         };
         let mut values = Vec::with_capacity(freqs_hz.len() * pm);
-        let mut fallbacks = 0;
+        let (mut fallbacks, mut modal_points, mut rescued_points) = (0, 0, 0);
         let mut max_backward_error: f64 = 0.0;
-        let mut modal_points = 0;
         for part in parts {
-            let (v, fb, be, mp) = part?;
-            values.extend(v);
-            fallbacks += fb;
-            modal_points += mp;
-            max_backward_error = max_backward_error.max(be);
+            let part = part?;
+            values.extend(part.values);
+            fallbacks += part.fallbacks;
+            modal_points += part.modal_points;
+            rescued_points += part.rescued_points;
+            max_backward_error = max_backward_error.max(part.max_berr);
         }
         Ok(FreqResponse {
             freqs_hz: freqs_hz.to_vec(),
@@ -410,6 +475,7 @@ impl FreqResponseEvaluator {
             values,
             fallbacks,
             modal_points,
+            rescued_points,
             max_backward_error,
         })
     }
@@ -761,6 +827,183 @@ mod tests {
             for fr in [&auto, &forced] {
                 assert!((fr.values[k] - g).norm() < 1e-12 * g.norm(), "f = {f}");
             }
+        }
+    }
+
+    /// The issue-12 distribution: `A = randn(n,n) − 1.5·√n·I`, `B = randn(n,2)`, `C = randn(2,n)`.
+    fn issue_system(n: usize, seed: u64) -> StateSpace {
+        let mut rng = crate::rng::Xoshiro256::seed_from_u64(seed);
+        let shift = 1.5 * (n as f64).sqrt();
+        let a = Mat::from_fn(n, n, |i, j| rng.normal() - if i == j { shift } else { 0.0 });
+        let b = Mat::from_fn(n, 2, |_, _| rng.normal());
+        let c = Mat::from_fn(2, n, |_, _| rng.normal());
+        StateSpace::new(a, b, c, Mat::zeros(2, 2)).unwrap()
+    }
+
+    /// Largest relative difference of `fr` from a dense LU solve over the points `ks`.
+    fn max_rel_vs_dense(sys: &StateSpace, fr: &FreqResponse, ks: &[usize]) -> f64 {
+        let (p, m) = (sys.n_outputs(), sys.n_inputs());
+        let mut worst: f64 = 0.0;
+        for &k in ks {
+            let s = Complex64::new(0.0, 2.0 * std::f64::consts::PI * fr.freqs_hz[k]);
+            let g = eval_dense(sys, s).unwrap();
+            for i in 0..p {
+                for j in 0..m {
+                    worst = worst.max((fr.get(k, i, j) - g[(i, j)]).norm() / g[(i, j)].norm());
+                }
+            }
+        }
+        worst
+    }
+
+    /// Indices of the points at which the modal value fails its checks.
+    fn modal_failures(ev: &FreqResponseEvaluator, freqs: &[f64]) -> Vec<usize> {
+        let mf = ev.modal_form().unwrap();
+        let mut scratch = ModalScratch::default();
+        let mut g = vec![Complex64::new(0.0, 0.0); ev.p * ev.m];
+        (0..freqs.len())
+            .filter(|&k| {
+                let b = mf.eval(
+                    Complex64::new(0.0, 2.0 * std::f64::consts::PI * freqs[k]),
+                    &mut g,
+                    &mut scratch,
+                );
+                !(b.forward <= MODAL_FORWARD_ERROR_TOL && b.backward <= MODAL_BACKWARD_ERROR_TOL)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn rescued_modal_points_agree_with_hessenberg_and_dense() {
+        // An issue-12 system (n = 200, seed 1) at logspace(0, 4, 1000) rad/s: 40 points fail the
+        // modal checks (cancellation near a near-zero of an entry). Each is rescued in the
+        // state coordinates (measured componentwise backward error after one refinement step),
+        // none needs the Hessenberg path. Their values agree with a dense LU and with the
+        // Hessenberg path to 1e-10, as the modal ones do (issue 12).
+        let sys = issue_system(200, 1);
+        let freqs: Vec<f64> = (0..1000)
+            .map(|k| 10f64.powf(4.0 * k as f64 / 999.0) / (2.0 * std::f64::consts::PI))
+            .collect();
+        let ev = FreqResponseEvaluator::new(&sys);
+        let failed = modal_failures(&ev, &freqs);
+        let auto = ev.eval_hz(&freqs).unwrap();
+        eprintln!(
+            "failed {} modal {} rescued {} fallbacks {}",
+            failed.len(),
+            auto.modal_points,
+            auto.rescued_points,
+            auto.fallbacks
+        );
+        assert!(
+            failed.len() >= 10,
+            "the case exercises the rescue: {} failures",
+            failed.len()
+        );
+        assert_eq!(auto.modal_points, freqs.len() - failed.len());
+        assert_eq!(auto.rescued_points, failed.len());
+        assert_eq!(auto.fallbacks, 0);
+        assert!(auto.max_backward_error <= BACKWARD_ERROR_TOL);
+        let hess = FreqResponseEvaluator::new(&sys)
+            .with_path(FreqResponsePath::Hessenberg)
+            .eval_hz(&freqs)
+            .unwrap();
+        for (a, b) in auto.values.iter().zip(&hess.values) {
+            assert!((a - b).norm() <= 1e-10 * b.norm(), "{a} vs {b}");
+        }
+        let rel = max_rel_vs_dense(&sys, &auto, &failed);
+        let rel_h = max_rel_vs_dense(&sys, &hess, &failed);
+        eprintln!("rescued vs dense {rel:e}, hessenberg vs dense {rel_h:e}");
+        assert!(rel <= 1e-10, "rescued vs dense: {rel:e}");
+        // The rescue's acceptance is its measured backward error: with a threshold nothing
+        // meets, every failed point goes on to the Hessenberg path and then the dense one.
+        let strict = FreqResponseEvaluator::new(&sys)
+            .with_backward_error_tol(1e-300)
+            .eval_hz(&freqs)
+            .unwrap();
+        assert_eq!(strict.rescued_points, 0);
+        assert_eq!(strict.modal_points, auto.modal_points);
+        assert_eq!(strict.fallbacks, failed.len());
+    }
+
+    /// `k` first-order lags in series, poles −1 … −k: G(s) = Π 1/(s + j), states x_j' = −j x_j +
+    /// x_{j−1} (x_0 = u), y = x_k.
+    fn lag_chain(k: usize) -> StateSpace {
+        let a = Mat::from_fn(k, k, |i, j| {
+            if i == j {
+                -((i + 1) as f64)
+            } else if i == j + 1 {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let b = Mat::from_fn(k, 1, |i, _| if i == 0 { 1.0 } else { 0.0 });
+        let c = Mat::from_fn(1, k, |_, j| if j + 1 == k { 1.0 } else { 0.0 });
+        StateSpace::new(a, b, c, Mat::zeros(1, 1)).unwrap()
+    }
+
+    #[test]
+    fn chains_of_lags_are_rescued_and_match_the_product() {
+        // Far above its poles a chain of k lags is ~ s⁻ᵏ, summed on the modal path from terms
+        // ~ s⁻¹: the modal check rejects those points (cancellation up to 1e13 at k = 10).
+        // In the state coordinates x = V y is poor in its small components, which the
+        // componentwise residual (row i against (|sI − A||x| + |b|)_i) sees and one refinement
+        // step repairs. Against the closed form Π 1/(s + j): the rescued points to 1e-13, better
+        // than the accepted modal points (≤ 1e-10, estimate ≤ 1e-11) and as good as the
+        // Hessenberg path.
+        for k in [5, 10] {
+            let sys = lag_chain(k);
+            let freqs: Vec<f64> = (0..400).map(|q| 1e-3 * 1.04f64.powi(q)).collect();
+            let exact: Vec<Complex64> = freqs
+                .iter()
+                .map(|&f| {
+                    let s = Complex64::new(0.0, 2.0 * std::f64::consts::PI * f);
+                    (1..=k).fold(Complex64::new(1.0, 0.0), |acc, j| acc / (s + j as f64))
+                })
+                .collect();
+            let rel = |fr: &FreqResponse, q: usize| (fr.values[q] - exact[q]).norm() / exact[q].norm();
+            let ev = FreqResponseEvaluator::new(&sys);
+            assert!(
+                ev.modal_form().unwrap().kappa <= MODAL_MAX_COND,
+                "Auto takes the modal path"
+            );
+            let failed = modal_failures(&ev, &freqs);
+            let fr = ev.eval_hz(&freqs).unwrap();
+            let hess = FreqResponseEvaluator::new(&sys)
+                .with_path(FreqResponsePath::Hessenberg)
+                .eval_hz(&freqs)
+                .unwrap();
+            assert!(failed.len() >= 100, "k = {k}: {} modal failures", failed.len());
+            assert_eq!(fr.modal_points + failed.len(), freqs.len());
+            eprintln!(
+                "k = {k}: kappa {:e}, {} failed, {} rescued, {} dense",
+                ev.modal_form().unwrap().kappa,
+                failed.len(),
+                fr.rescued_points,
+                fr.fallbacks
+            );
+            // Most are rescued; where the modal inner solve is too inaccurate for the refinement
+            // to converge (at the highest frequencies of the longer chain) the points go on to
+            // the Hessenberg path.
+            assert!(2 * fr.rescued_points >= failed.len(), "k = {k}");
+            if k == 10 {
+                assert!(
+                    fr.rescued_points < failed.len(),
+                    "k = 10: the Hessenberg path is exercised"
+                );
+            }
+            assert_eq!(fr.fallbacks, 0);
+            let worst_rescued = failed.iter().map(|&q| rel(&fr, q)).fold(0.0, f64::max);
+            if std::env::var_os("PROBE").is_some() {
+                for &q in &failed {
+                    eprintln!("{q} {:.3e} {:e} {:e}", freqs[q], rel(&fr, q), rel(&hess, q));
+                }
+            }
+            let worst_hess_there = failed.iter().map(|&q| rel(&hess, q)).fold(0.0, f64::max);
+            let worst = (0..freqs.len()).map(|q| rel(&fr, q)).fold(0.0, f64::max);
+            eprintln!("k = {k}: worst at the failed points {worst_rescued:e} (Hessenberg there {worst_hess_there:e}), worst {worst:e}");
+            assert!(worst_rescued <= 1e-13, "k = {k}: {worst_rescued:e}");
+            assert!(worst <= 1e-10, "k = {k}: {worst:e}");
         }
     }
 

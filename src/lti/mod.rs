@@ -29,6 +29,7 @@ pub mod freq_response;
 pub mod hessenberg;
 pub mod lyapunov;
 pub mod margins;
+pub mod modal_refine;
 pub mod modal_response;
 pub mod riccati;
 pub mod schur;

@@ -2,8 +2,10 @@
 //! eigendecomposition of the balanced A by faer's `Mat::eigen`), `B̃ = V⁻¹ B`, `C̃ = C V`:
 //! after the O(n³) decomposition, O(n·m·p) per frequency instead of the Hessenberg path's O(n²·m).
 //!
-//! Trust, per frequency, by two checks; a point that fails either goes to the Hessenberg path
-//! (which has its own check and the dense fallback):
+//! Trust, per frequency, by two checks; the modal value of a point that fails either is not
+//! used: the point is re-solved in the state coordinates by iterative refinement with a measured
+//! componentwise backward error ([`super::modal_refine`]), and where that does not converge, on
+//! the Hessenberg path (which has its own check and the dense fallback):
 //!
 //! 1. A rigorous right-hand-side backward-error bound. With the measured eigenvector residuals
 //!    `e_i = ‖A v_i − λ_i v_i‖₂` and the measured error of forming B̃, `β_j = ‖V B̃_j − b_j‖₂`,
@@ -49,15 +51,22 @@ pub struct ModalForm {
     n: usize,
     m: usize,
     p: usize,
-    lambda: Vec<C64>,
+    pub(super) lambda: Vec<C64>,
     /// B̃ = V⁻¹ B, row-major n×m.
-    bt: Vec<C64>,
-    /// C̃ = C V stored mode by mode (n×p row-major: entry (i, k) is c̃_ki).
-    ct: Vec<C64>,
-    /// e_i |b̃_ij| (n×m row-major): the backward-bound terms without the resolvent.
-    eb: Vec<f64>,
-    /// |c̃_ki| |b̃_ij| (n×p×m): the cancellation-sum terms without the resolvent.
+    pub(super) bt: Vec<C64>,
+    /// Real parts of the eigenvalues (the per-point loops run over separate real arrays, which
+    /// the compiler vectorises).
+    lam_re: Vec<f64>,
+    /// Imaginary parts of the eigenvalues.
+    lam_im: Vec<f64>,
+    /// c̃_ki b̃_ij, entry by entry: `[(k·m + j)·n + i]`, real parts.
+    cbt_re: Vec<f64>,
+    /// Imaginary parts of `cbt_re`'s products.
+    cbt_im: Vec<f64>,
+    /// |c̃_ki| |b̃_ij| in the same layout: the cancellation-sum terms without the resolvent.
     cb: Vec<f64>,
+    /// e_i |b̃_ij|, input by input (`[j·n + i]`): the backward-bound terms without the resolvent.
+    eb: Vec<f64>,
     d: Vec<f64>,
     /// ‖V B̃_j − b_j‖₂ per input.
     beta: Vec<f64>,
@@ -65,6 +74,12 @@ pub struct ModalForm {
     bnorm: Vec<f64>,
     /// κ₁(V) estimate.
     pub kappa: f64,
+    /// faer's packed real eigenvectors V_r (unit-norm columns as scaled above): `V = V_r T`.
+    pub(super) vr: Mat<f64>,
+    /// LU of V_r, for V⁻¹ = T⁻¹ V_r⁻¹ in the refinement ([`super::modal_refine`]).
+    pub(super) lu: faer::linalg::solvers::PartialPivLu<f64>,
+    /// Column groups of V_r: (first column, 1 for a real eigenvalue or 2 for a pair u, w).
+    pub(super) groups: Vec<(usize, usize)>,
 }
 
 /// What [`ModalForm::eval`] says about one point.
@@ -82,6 +97,36 @@ pub struct ModalBounds {
 pub struct ModalScratch {
     rho: Vec<f64>,
     sum_abs: Vec<f64>,
+    wr: Vec<f64>,
+    wi: Vec<f64>,
+    r: Vec<f64>,
+}
+
+/// `(Σ a_i w_i − b_i v_i, Σ a_i v_i + b_i w_i, Σ c_i r_i)`: the real and imaginary parts of
+/// `Σ (a + ib)_i (w + iv)_i` and a real dot product, in four interleaved partial sums each (so
+/// that the compiler keeps them in vector registers).
+fn dot3(a: &[f64], b: &[f64], c: &[f64], w: &[f64], v: &[f64], r: &[f64]) -> (f64, f64, f64) {
+    const L: usize = 4;
+    let n = a.len();
+    let (mut sr, mut si, mut sc) = ([0.0; L], [0.0; L], [0.0; L]);
+    let full = n / L * L;
+    let mut i = 0;
+    while i < full {
+        for l in 0..L {
+            let k = i + l;
+            sr[l] += a[k] * w[k] - b[k] * v[k];
+            si[l] += a[k] * v[k] + b[k] * w[k];
+            sc[l] += c[k] * r[k];
+        }
+        i += L;
+    }
+    for k in full..n {
+        sr[0] += a[k] * w[k] - b[k] * v[k];
+        si[0] += a[k] * v[k] + b[k] * w[k];
+        sc[0] += c[k] * r[k];
+    }
+    let red = |x: [f64; L]| (x[0] + x[1]) + (x[2] + x[3]);
+    (red(sr), red(si), red(sc))
 }
 
 impl ModalForm {
@@ -209,13 +254,20 @@ impl ModalForm {
             norm_v = norm_v.max(s);
         }
         let kappa = norm_v * est;
-        let eb: Vec<f64> = (0..n * m).map(|ij| e[ij / m] * bt[ij].norm()).collect();
-        let mut cb = vec![0.0; n * p * m];
-        for i in 0..n {
-            for k in 0..p {
-                let ck = ct[i * p + k].norm();
-                for j in 0..m {
-                    cb[(i * p + k) * m + j] = ck * bt[i * m + j].norm();
+        let eb: Vec<f64> = (0..m * n)
+            .map(|ji| e[ji % n] * bt[(ji % n) * m + ji / n].norm())
+            .collect();
+        let (mut cbt_re, mut cbt_im, mut cb) =
+            (vec![0.0; p * m * n], vec![0.0; p * m * n], vec![0.0; p * m * n]);
+        for k in 0..p {
+            for j in 0..m {
+                for i in 0..n {
+                    let (c, b) = (ct[i * p + k], bt[i * m + j]);
+                    let idx = (k * m + j) * n + i;
+                    let cbv = c * b;
+                    cbt_re[idx] = cbv.re;
+                    cbt_im[idx] = cbv.im;
+                    cb[idx] = c.norm() * b.norm();
                 }
             }
         }
@@ -226,11 +278,14 @@ impl ModalForm {
             n,
             m,
             p,
+            lam_re: lambda.iter().map(|z| z.re).collect(),
+            lam_im: lambda.iter().map(|z| z.im).collect(),
             lambda,
             bt,
-            ct,
-            eb,
+            cbt_re,
+            cbt_im,
             cb,
+            eb,
             d: (0..p)
                 .flat_map(|i| (0..m).map(move |j| (i, j)))
                 .map(|(i, j)| d[(i, j)])
@@ -238,38 +293,55 @@ impl ModalForm {
             beta,
             bnorm,
             kappa,
+            vr,
+            lu,
+            groups,
         })
     }
 
-    /// G(s) into `out` (p×m row-major) with the point's error bounds.
+    /// G(s) into `out` (p×m row-major) with the point's error bounds. The sums run entry by entry
+    /// over the modes with the products `c̃_ki b̃_ij` formed once (another association of the
+    /// same terms as `c̃_ki (b̃_ij w_i)`, with the same rounding estimate).
     pub fn eval(&self, s: C64, out: &mut [C64], scratch: &mut ModalScratch) -> ModalBounds {
         let (n, m, p) = (self.n, self.m, self.p);
-        for (o, &d) in out.iter_mut().zip(&self.d) {
-            *o = C64::new(d, 0.0);
-        }
-        let ModalScratch { rho, sum_abs } = scratch;
-        rho.clear();
-        rho.extend_from_slice(&self.beta);
-        sum_abs.clear();
-        sum_abs.resize(p * m, 0.0);
-        // Per mode: w = 1/(s − λ_i) and r = |w|; the absolute sums use the precomputed
-        // |c̃_ki||b̃_ij| and e_i|b̃_ij| times r, exact absolute values at one square root per mode.
+        let ModalScratch {
+            rho,
+            sum_abs,
+            wr,
+            wi,
+            r,
+        } = scratch;
+        // Per mode: w = 1/(s − λ_i) and r = |w| (exact modulus, one square root per mode).
+        wr.resize(n, 0.0);
+        wi.resize(n, 0.0);
+        r.resize(n, 0.0);
         for i in 0..n {
-            let dz = s - self.lambda[i];
-            let inv2 = 1.0 / dz.norm_sqr();
-            let w = C64::new(dz.re * inv2, -dz.im * inv2);
-            let r = inv2.sqrt();
-            let bti = &self.bt[i * m..(i + 1) * m];
-            let cti = &self.ct[i * p..(i + 1) * p];
-            let cbi = &self.cb[i * p * m..(i + 1) * p * m];
-            for (j, (&b, &eb)) in bti.iter().zip(&self.eb[i * m..(i + 1) * m]).enumerate() {
-                let y = b * w;
-                rho[j] += eb * r;
-                for k in 0..p {
-                    out[k * m + j] += cti[k] * y;
-                    sum_abs[k * m + j] += cbi[k * m + j] * r;
-                }
-            }
+            let (dr, di) = (s.re - self.lam_re[i], s.im - self.lam_im[i]);
+            let inv2 = 1.0 / (dr * dr + di * di);
+            wr[i] = dr * inv2;
+            wi[i] = -di * inv2;
+            r[i] = inv2.sqrt();
+        }
+        // Entry (k, j): g = d + Σ_i (c̃_ki b̃_ij) w_i and Σ_i |c̃_ki||b̃_ij| r_i; input j:
+        // ρ_j = β_j + Σ_i e_i |b̃_ij| r_i. Dot products over contiguous arrays.
+        sum_abs.clear();
+        for e in 0..p * m {
+            let span = e * n..(e + 1) * n;
+            let (gr, gi, sa) = dot3(
+                &self.cbt_re[span.clone()],
+                &self.cbt_im[span.clone()],
+                &self.cb[span],
+                wr,
+                wi,
+                r,
+            );
+            out[e] = C64::new(self.d[e] + gr, gi);
+            sum_abs.push(sa);
+        }
+        rho.clear();
+        for j in 0..m {
+            let eb = &self.eb[j * n..(j + 1) * n];
+            rho.push(self.beta[j] + eb.iter().zip(r.iter()).map(|(a, b)| a * b).sum::<f64>());
         }
         let mut backward: f64 = 0.0;
         for j in 0..m {
