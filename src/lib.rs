@@ -108,6 +108,7 @@ pub mod convert;
 pub mod error;
 pub mod ident;
 pub mod io;
+pub mod large_alloc;
 pub mod limits;
 pub mod lti;
 pub mod numeric;

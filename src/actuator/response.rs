@@ -6,8 +6,10 @@ use super::params::ActuatorParams;
 use super::transfer::{f_p, f_x, s_of_hz, ModelKind};
 use crate::error::{Error, Result};
 use crate::io::CsvTable;
+use crate::large_alloc::vec_with_capacity_huge;
 use crate::lti::freq_response::{tracked_phase_deg, FreqResponseEvaluator};
 use num_complex::Complex64;
+use std::mem::MaybeUninit;
 
 /// How the frequency response is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -72,6 +74,13 @@ const CLOSED_FORM_CHUNK: usize = 4096;
 /// ulps (the test holds them to 1e-14; `c_L − m ω²` is rounded as there, which matters at the
 /// ω_β notch where it cancels). No checks here: [`bode`] validates the parameters and
 /// frequencies.
+///
+/// The two output vectors are allocated by [`crate::large_alloc::vec_with_capacity_huge`]
+/// (advised for 2 MiB pages before the first write, as numpy advises its arrays) and filled in
+/// place by the same chunk loop as [`closed_form_response_into`]: at 10⁶ points the 4 KiB page
+/// faults of fresh memory cost ~35 ms against ~3 ms of arithmetic; with huge pages the call
+/// took 7.9 ms (criterion median, one thread, 2026-12-22; the first one or two calls of a
+/// process take 10–50 ms while the kernel assembles the huge pages).
 pub fn closed_form_response(
     p: &ActuatorParams,
     kind: ModelKind,
@@ -81,16 +90,35 @@ pub fn closed_form_response(
     if freqs_hz.len() <= CLOSED_FORM_CHUNK {
         return freqs_hz.iter().map(|&f| one(f)).unzip();
     }
-    let zero = Complex64::new(0.0, 0.0);
-    let (mut x, mut pr) = (vec![zero; freqs_hz.len()], vec![zero; freqs_hz.len()]);
-    fill_chunks(&one, freqs_hz, &mut x, &mut pr);
+    // Fresh outputs advised for 2 MiB pages before the first write (crate::large_alloc: the
+    // 4 KiB page faults of 2 × 16 MB cost several times the arithmetic), filled in place by
+    // the same chunk loop as closed_form_response_into.
+    let n = freqs_hz.len();
+    let (mut x, mut pr) = (vec_with_capacity_huge(n), vec_with_capacity_huge(n));
+    fill_chunks(
+        &one,
+        freqs_hz,
+        &mut x.spare_capacity_mut()[..n],
+        &mut pr.spare_capacity_mut()[..n],
+        |slot: &mut MaybeUninit<Complex64>, v| {
+            slot.write(v);
+        },
+    );
+    // SAFETY: both vectors have capacity ≥ n (vec_with_capacity_huge(n)), and fill_chunks wrote
+    // every one of the first n slots of each: the zipped chunks of `freqs_hz` (length n) and of
+    // the two n-slot spare-capacity slices cover the same indices, and the closure writes each
+    // slot it is given exactly once.
+    unsafe {
+        x.set_len(n);
+        pr.set_len(n);
+    }
     (x, pr)
 }
 
 /// [`closed_form_response`] into caller-provided buffers (`x_out`, `p_out`, each as long as
-/// `freqs_hz`), for callers that evaluate again and again: a fresh 16 MB vector costs its page
-/// faults on first write (measured here: 20 ms for the two outputs of 10⁶ points, three times
-/// the arithmetic), a reused one does not. Buffers of another length are refused.
+/// `freqs_hz`), for callers that evaluate again and again: a reused buffer has no page faults
+/// and no zeroing by the kernel left (2.7 ms for 10⁶ points on one thread, against 7.9 ms into
+/// fresh huge-page vectors). Buffers of another length are refused.
 pub fn closed_form_response_into(
     p: &ActuatorParams,
     kind: ModelKind,
@@ -110,7 +138,7 @@ pub fn closed_form_response_into(
         ));
     }
     let one = point_fn(p, kind);
-    fill_chunks(&one, freqs_hz, x_out, p_out);
+    fill_chunks(&one, freqs_hz, x_out, p_out, |slot: &mut Complex64, v| *slot = v);
     Ok(())
 }
 
@@ -140,20 +168,26 @@ fn point_fn(p: &ActuatorParams, kind: ModelKind) -> impl Fn(f64) -> (Complex64, 
     }
 }
 
-fn fill_chunks<F: Fn(f64) -> (Complex64, Complex64) + Sync>(
-    one: &F,
-    freqs_hz: &[f64],
-    x: &mut [Complex64],
-    pr: &mut [Complex64],
-) {
+/// The closed form at `freqs_hz` into the slots `x` and `pr` (each as long as `freqs_hz`), in
+/// rayon chunks of [`CLOSED_FORM_CHUNK`]; `put` stores a value in a slot (plain or
+/// uninitialised memory).
+fn fill_chunks<F, S, P>(one: &F, freqs_hz: &[f64], x: &mut [S], pr: &mut [S], put: P)
+where
+    F: Fn(f64) -> (Complex64, Complex64) + Sync,
+    S: Send,
+    P: Fn(&mut S, Complex64) + Sync,
+{
     use rayon::prelude::*;
+    debug_assert!(x.len() == freqs_hz.len() && pr.len() == freqs_hz.len());
     freqs_hz
         .par_chunks(CLOSED_FORM_CHUNK)
         .zip(x.par_chunks_mut(CLOSED_FORM_CHUNK))
         .zip(pr.par_chunks_mut(CLOSED_FORM_CHUNK))
         .for_each(|((fs, xs), ps)| {
             for ((&f, xo), po) in fs.iter().zip(xs).zip(ps) {
-                (*xo, *po) = one(f);
+                let (a, b) = one(f);
+                put(xo, a);
+                put(po, b);
             }
         });
 }
@@ -321,14 +355,22 @@ mod tests {
 
     #[test]
     fn into_buffers_equal_the_allocating_form_and_refuse_other_lengths() {
+        // 2 chunks and a ragged one; 300 000 points (4.8 MB per output: the huge-page advice
+        // of crate::large_alloc applies).
         let p = ActuatorParams::paper_fig6();
-        let freqs = log_space_hz(0.1, 2000.0, 2 * CLOSED_FORM_CHUNK + 5).unwrap();
-        let (x, pr) = closed_form_response(&p, ModelKind::Full, &freqs);
         let zero = Complex64::new(0.0, 0.0);
-        let (mut xb, mut pb) = (vec![zero; freqs.len()], vec![zero; freqs.len()]);
-        closed_form_response_into(&p, ModelKind::Full, &freqs, &mut xb, &mut pb).unwrap();
-        assert_eq!((&x, &pr), (&xb, &pb), "bit for bit: the same point function");
+        let mut pb = Vec::new();
+        for n in [2 * CLOSED_FORM_CHUNK + 5, 300_000] {
+            let freqs = log_space_hz(0.1, 2000.0, n).unwrap();
+            let (x, pr) = closed_form_response(&p, ModelKind::Full, &freqs);
+            let mut xb = vec![zero; n];
+            pb = vec![zero; n];
+            closed_form_response_into(&p, ModelKind::Full, &freqs, &mut xb, &mut pb).unwrap();
+            assert_eq!((x.len(), pr.len()), (n, n));
+            assert_eq!((&x, &pr), (&xb, &pb), "bit for bit: the same point function");
+        }
         let mut short = vec![zero; 3];
+        let freqs = log_space_hz(0.1, 2000.0, pb.len()).unwrap();
         let err = closed_form_response_into(&p, ModelKind::Full, &freqs, &mut short, &mut pb).unwrap_err();
         assert!(err.to_string().contains("3 and"), "{err}");
     }
