@@ -993,16 +993,11 @@ mod tests {
                 );
             }
             assert_eq!(fr.fallbacks, 0);
-            let worst_rescued = failed.iter().map(|&q| rel(&fr, q)).fold(0.0, f64::max);
-            if std::env::var_os("PROBE").is_some() {
-                for &q in &failed {
-                    eprintln!("{q} {:.3e} {:e} {:e}", freqs[q], rel(&fr, q), rel(&hess, q));
-                }
-            }
+            let worst_failed = failed.iter().map(|&q| rel(&fr, q)).fold(0.0, f64::max);
             let worst_hess_there = failed.iter().map(|&q| rel(&hess, q)).fold(0.0, f64::max);
             let worst = (0..freqs.len()).map(|q| rel(&fr, q)).fold(0.0, f64::max);
-            eprintln!("k = {k}: worst at the failed points {worst_rescued:e} (Hessenberg there {worst_hess_there:e}), worst {worst:e}");
-            assert!(worst_rescued <= 1e-13, "k = {k}: {worst_rescued:e}");
+            eprintln!("k = {k}: worst at the failed points {worst_failed:e} (Hessenberg there {worst_hess_there:e}), worst {worst:e}");
+            assert!(worst_failed <= 1e-13, "k = {k}: {worst_failed:e}");
             assert!(worst <= 1e-10, "k = {k}: {worst:e}");
         }
     }
