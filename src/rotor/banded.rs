@@ -272,18 +272,7 @@ impl BandLu {
     /// Solve A x = b in place with the factorisation (b in the banded order); AVX2 + FMA
     /// code where the CPU has them, as [`BandLu::factor`].
     pub fn solve_in_place(&self, b: &mut [C]) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports the features the function is compiled for (checked above).
-            return unsafe { self.solve_avx2(b) };
-        }
-        self.solve_portable(b)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn solve_avx2(&self, b: &mut [C]) {
-        self.solve_portable(b)
+        self.solve_range_in_place(b, 0, 0)
     }
 
     /// As [`BandLu::solve_in_place`] where only entries `keep_from..` of x are wanted and `b`
@@ -304,11 +293,6 @@ impl BandLu {
     #[target_feature(enable = "avx2,fma")]
     unsafe fn solve_range_avx2(&self, b: &mut [C], b_from: usize, keep_from: usize) {
         self.solve_range(b, b_from, keep_from)
-    }
-
-    #[inline(always)]
-    fn solve_portable(&self, b: &mut [C]) {
-        self.solve_range(b, 0, 0)
     }
 
     #[inline(always)]
@@ -433,8 +417,6 @@ mod tests {
         }
     }
 
-    /// A banded matrix whose last coordinate is coupled to the first (a "link" numbered far
-    /// away) is renumbered by reverse Cuthill–McKee to a narrow band, and still solves to 1e-12.
     /// The ranged solve gives the full solve's entries from `keep_from` on, bit for bit, for a
     /// right-hand side that is zero before `b_from` (rows interchanged on the way: pivoting).
     #[test]
@@ -465,6 +447,8 @@ mod tests {
         }
     }
 
+    /// A banded matrix whose last coordinate is coupled to the first (a "link" numbered far
+    /// away) is renumbered by reverse Cuthill–McKee to a narrow band, and still solves to 1e-12.
     #[test]
     fn far_coupling_is_renumbered() {
         let n = 200;

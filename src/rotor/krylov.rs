@@ -163,10 +163,6 @@ fn norm<T: Field>(a: &[T]) -> f64 {
     a.iter().map(|x| x.abs2()).sum::<f64>().sqrt()
 }
 
-fn norm_c(a: &[C]) -> f64 {
-    a.iter().map(|x| x.norm_sqr()).sum::<f64>().sqrt()
-}
-
 fn col<T: Field>(v: &Mat<T>, j: usize) -> &[T] {
     v.col(j).try_as_col_major().expect("contiguous").as_slice()
 }
@@ -193,7 +189,7 @@ fn cgs_pass<T: Field>(v: MatRef<'_, T>, w: &mut [T], coef: &mut [T], scratch: &m
         Par::Seq,
     );
     for (c, s) in coef.iter_mut().zip(&scratch[..k]) {
-        *c = T::from_c(c.to_c() + s.to_c());
+        *c += *s;
     }
 }
 
@@ -342,7 +338,7 @@ fn triangular_eigenvector(t: &DMatrix<C>, k: usize, small: f64) -> Vec<C> {
         }
         y[i] = -s / d;
     }
-    let nrm = norm_c(&y);
+    let nrm = norm(&y);
     y.iter_mut().for_each(|v| *v /= nrm);
     y
 }
@@ -527,7 +523,7 @@ pub fn largest_eigenpairs<T: Field>(
                 .into_iter()
                 .map(|(value, y, res)| {
                     let mut x = T::combine(v.as_ref().subcols(0, m), &y);
-                    let nx = norm_c(&x);
+                    let nx = norm(&x);
                     x.iter_mut().for_each(|c| *c /= nx);
                     RitzPair {
                         value,
@@ -678,15 +674,10 @@ mod tests {
             assert!((p.value - w).norm() < 1e-12 * w.norm(), "{} vs {}", p.value, w);
         }
     }
-}
-
-#[cfg(test)]
-mod real_tests {
-    use super::*;
 
     /// A real block-diagonal operator: 2×2 blocks [a b; −b a] (eigenvalues a ± ib, a double
-    /// pair among them) and real 1×1 entries. The real iteration finds the 10 largest to
-    /// 1e-12, equal to the complex iteration's.
+    /// pair among them) and real 1×1 entries. The real iteration finds the 11 largest to
+    /// 1e-12, each with a Ritz vector of residual ≤ 1e-10 for S.
     #[test]
     fn real_operator_finds_conjugate_pairs() {
         let nb = 150;

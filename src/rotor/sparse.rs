@@ -666,19 +666,7 @@ impl ZFactor<'_> {
     /// Solve Z x = b in place; `false` if the result is not finite (a numerically singular Z).
     pub fn solve_in_place(&self, b: &mut [Complex64]) -> bool {
         match self {
-            ZFactor::Band { lu, plan } => match &plan.new_of {
-                None => lu.solve_in_place(b),
-                Some(p) => {
-                    let mut x = vec![Complex64::new(0.0, 0.0); b.len()];
-                    for (i, &bi) in b.iter().enumerate() {
-                        x[p[i]] = bi;
-                    }
-                    lu.solve_in_place(&mut x);
-                    for (i, bi) in b.iter_mut().enumerate() {
-                        *bi = x[p[i]];
-                    }
-                }
-            },
+            ZFactor::Band { lu, plan } => band_solve(lu, plan, b, 0, 0),
             ZFactor::General(lu) => {
                 use faer::linalg::solvers::SolveCore;
                 let n = b.len();
@@ -694,29 +682,16 @@ impl ZFactor<'_> {
     /// after the last needed entry: the same values, bit for bit, as [`ZFactor::solve_in_place`]);
     /// the other entries of `b` are left undefined. `false` if a needed entry is not finite.
     pub fn solve_for(&self, b: &mut [Complex64], needed: &[usize]) -> bool {
-        let zero = Complex64::new(0.0, 0.0);
         match self {
             ZFactor::Band { lu, plan } => {
                 let at = |i: usize| plan.new_of.as_ref().map_or(i, |p| p[i]);
                 let b_from = (0..b.len())
-                    .filter(|&i| b[i] != zero)
+                    .filter(|&i| b[i] != Complex64::new(0.0, 0.0))
                     .map(at)
                     .min()
                     .unwrap_or(b.len());
                 let keep_from = needed.iter().map(|&i| at(i)).min().unwrap_or(b.len());
-                match &plan.new_of {
-                    None => lu.solve_range_in_place(b, b_from, keep_from),
-                    Some(p) => {
-                        let mut x = vec![zero; b.len()];
-                        for (i, &bi) in b.iter().enumerate() {
-                            x[p[i]] = bi;
-                        }
-                        lu.solve_range_in_place(&mut x, b_from, keep_from);
-                        for (i, bi) in b.iter_mut().enumerate() {
-                            *bi = x[p[i]];
-                        }
-                    }
-                }
+                band_solve(lu, plan, b, b_from, keep_from);
                 needed.iter().all(|&i| b[i].re.is_finite() && b[i].im.is_finite())
             }
             ZFactor::General(_) => self.solve_in_place(b),
@@ -733,6 +708,24 @@ impl ZFactor<'_> {
             *bi = s.re;
         }
         ok
+    }
+}
+
+/// [`BandLu::solve_range_in_place`] of `b` given in the model's numbering: through the band
+/// order when the plan renumbers (`b_from`, `keep_from` are positions in the band order).
+fn band_solve(lu: &BandLu, plan: &BandPlan, b: &mut [Complex64], b_from: usize, keep_from: usize) {
+    match &plan.new_of {
+        None => lu.solve_range_in_place(b, b_from, keep_from),
+        Some(p) => {
+            let mut x = vec![Complex64::new(0.0, 0.0); b.len()];
+            for (i, &bi) in b.iter().enumerate() {
+                x[p[i]] = bi;
+            }
+            lu.solve_range_in_place(&mut x, b_from, keep_from);
+            for (i, bi) in b.iter_mut().enumerate() {
+                *bi = x[p[i]];
+            }
+        }
     }
 }
 
