@@ -385,6 +385,12 @@ impl SparseRotor {
 
     /// The speed terms T·(K_b(Ω) + s·C_b(Ω))·Tᵀ, entry by entry: `add(pattern position, value)`.
     fn add_speed_terms(&self, s: Complex64, speed_rad_s: f64, mut add: impl FnMut(usize, Complex64)) {
+        self.speed_term_entries(speed_rad_s, |p, k, c| add(p, k + s * c));
+    }
+
+    /// The speed terms' stiffness and damping T·K_b(Ω)·Tᵀ and T·C_b(Ω)·Tᵀ entry by entry:
+    /// `add(pattern position, stiffness, damping)`.
+    fn speed_term_entries(&self, speed_rad_s: f64, mut add: impl FnMut(usize, f64, f64)) {
         for (t, slots) in self.speed_terms.iter().zip(&self.term_slots) {
             let k = t.stiffness_at(speed_rad_s);
             let c = t.damping_at(speed_rad_s);
@@ -394,7 +400,7 @@ impl SparseRotor {
                 let quad = |m: [f64; 4]| {
                     ta[0] * (m[0] * tb[0] + m[1] * tb[1]) + ta[1] * (m[2] * tb[0] + m[3] * tb[1])
                 };
-                add(p, quad(k) + s * quad(c));
+                add(p, quad(k), quad(c));
             }
         }
     }
@@ -410,35 +416,39 @@ impl SparseRotor {
         y
     }
 
-    /// y = (α·M + β·P(Ω)) x for α, β and x real or complex (used by the shift-invert
-    /// operator).
-    pub fn apply_mass_damping<T: super::krylov::Field>(
+    /// The values of σ·M + P(Ω) on the pattern (P = D + Ω·G + the speed terms' damping
+    /// T·C_b(Ω)·Tᵀ), for [`SparseRotor::apply_shift_invert_rhs`]: formed once per speed and
+    /// shift, so the Krylov iteration's many products neither re-add Ω·G nor re-interpolate
+    /// the bearing tables.
+    pub fn shifted_damping_values<T: super::krylov::Field>(&self, sigma: T, speed_rad_s: f64) -> Vec<T> {
+        let mut pv: Vec<f64> = (0..self.mass.len())
+            .map(|p| self.damping[p] + speed_rad_s * self.gyroscopic[p])
+            .collect();
+        self.speed_term_entries(speed_rad_s, |p, _, c| pv[p] += c);
+        pv.iter()
+            .zip(&self.mass)
+            .map(|(&d, &m)| sigma * m + T::from_c(Complex64::new(d, 0.0)))
+            .collect()
+    }
+
+    /// y = −((σM + P(Ω)) x₁ + M x₂), the right-hand side of the shift-invert operator's solve
+    /// (see [`super::sparse_modal`]), with `shifted` from
+    /// [`SparseRotor::shifted_damping_values`]: one pass over the pattern.
+    pub fn apply_shift_invert_rhs<T: super::krylov::Field>(
         &self,
-        alpha: T,
-        beta: T,
-        speed_rad_s: f64,
-        x: &[T],
+        shifted: &[T],
+        x1: &[T],
+        x2: &[T],
         y: &mut [T],
     ) {
         y.iter_mut().for_each(|v| *v = T::default());
         for j in 0..self.n {
-            let xj = x[j];
-            if xj == T::default() {
-                continue;
-            }
+            let (a, b) = (x1[j], x2[j]);
             for p in self.col_ptr[j]..self.col_ptr[j + 1] {
-                let pv = self.damping[p] + speed_rad_s * self.gyroscopic[p];
-                y[self.row_idx[p]] += (alpha * self.mass[p] + beta * pv) * xj;
+                y[self.row_idx[p]] += shifted[p] * a + b * self.mass[p];
             }
         }
-        for (t, slots) in self.speed_terms.iter().zip(&self.term_slots) {
-            let c = t.damping_at(speed_rad_s);
-            for &(_, a, b) in slots {
-                let v = t.map[(a, 0)] * (c[0] * t.map[(b, 0)] + c[1] * t.map[(b, 1)])
-                    + t.map[(a, 1)] * (c[2] * t.map[(b, 0)] + c[3] * t.map[(b, 1)]);
-                y[a] += beta * v * x[b];
-            }
-        }
+        y.iter_mut().for_each(|v| *v = -*v);
     }
 
     /// ‖·‖₁-like scales (largest absolute column sums) of M, P(Ω) and Q(Ω), for backward errors.

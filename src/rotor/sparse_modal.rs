@@ -39,6 +39,20 @@ fn wanted_eigenvalues(n_modes: usize, target: ModeTarget) -> usize {
     }
 }
 
+/// The eigenvalue count to ask for next when `found` underdamped modes came out of `pairs`
+/// eigenvalues of S and `n_modes` are needed: the slots per mode seen so far (conjugates and
+/// overdamped eigenvalues among them) times the modes needed, plus the same margin as the first
+/// request — at least 4 more than before, at most twice as many (twice when none was found).
+/// Doubling blindly cost the compressor's low speeds, where 6 overdamped eigenvalues hide the
+/// 16th mode a basis of 144 where 86–92 suffice.
+fn grown_request(n_wanted: usize, pairs: usize, found: usize, n_modes: usize) -> usize {
+    if found == 0 {
+        return 2 * n_wanted;
+    }
+    let need = (n_modes * pairs).div_ceil(found) + 4;
+    need.clamp(n_wanted + 4, 2 * n_wanted)
+}
+
 /// Krylov options for `n_modes` modes (also used by the size guard).
 pub fn options_for(n_modes: usize, target: ModeTarget) -> KrylovOptions {
     KrylovOptions::new(wanted_eigenvalues(n_modes, target))
@@ -143,7 +157,7 @@ pub fn modes_sparse(
             }
             return Ok(modes);
         }
-        n_wanted *= 2;
+        n_wanted = grown_request(n_wanted, pairs.len(), modes.len(), n_modes);
     }
 }
 
@@ -158,17 +172,11 @@ fn shift_invert_pairs<T: Field>(
     opts: &KrylovOptions,
 ) -> Result<Vec<RitzPair>> {
     let f = model.n_dof();
-    let (zero, one) = (T::default(), T::from_c(C::new(1.0, 0.0)));
-    let mut t1 = vec![zero; f];
-    let mut t2 = vec![zero; f];
+    let shifted = model.shifted_damping_values(sigma, speed_rad_s);
     let mut apply = |x: &[T], y: &mut [T]| -> Result<()> {
         let (x1, x2) = x.split_at(f);
-        model.apply_mass_damping(sigma, one, speed_rad_s, x1, &mut t1);
-        model.apply_mass_damping(one, zero, speed_rad_s, x2, &mut t2);
         let (y1, y2) = y.split_at_mut(f);
-        for i in 0..f {
-            y1[i] = -(t1[i] + t2[i]);
-        }
+        model.apply_shift_invert_rhs(&shifted, x1, x2, y1);
         if !solve(y1) {
             return Err(Error::numerical(
                 "sparse modal analysis",
@@ -186,4 +194,22 @@ fn shift_invert_pairs<T: Field>(
     let mut rng = crate::rng::Xoshiro256::seed_from_u64(11);
     let start: Vec<T> = (0..2 * f).map(|_| T::random(&mut rng)).collect();
     largest_eigenpairs(2 * f, &mut apply, start, opts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::grown_request;
+
+    /// The second request follows the slots per mode seen in the first; it grows by at least
+    /// 4 and at most doubles (doubles when no mode was found).
+    #[test]
+    fn grown_request_follows_the_slots_per_mode() {
+        // compressor at rest: 15 modes among 36 eigenvalues, 16 needed → ⌈16·36/15⌉ + 4
+        assert_eq!(grown_request(36, 36, 15, 16), 43);
+        assert_eq!(grown_request(36, 36, 0, 16), 72);
+        // one short of 10 among 10: at least 4 more
+        assert_eq!(grown_request(10, 10, 9, 10), 16);
+        assert_eq!(grown_request(10, 10, 1, 10), 20);
+        assert_eq!(grown_request(40, 40, 19, 20), 47);
+    }
 }
