@@ -279,3 +279,50 @@ fn unbalance_api617_separation_margin_report() {
         assert!(e.contains("--operating-hz") && e.contains(bad), "{e}");
     }
 }
+
+/// `rotor export` writes the FE example in matrix form (entries by default, rows on request);
+/// both files give the FE model's modes exactly; a bad `--out` is refused before any work.
+#[test]
+fn export_writes_matrix_forms_with_the_same_modes() {
+    let d = tmpdir("export");
+    let modal = |model: &str| {
+        ok(&run(&[
+            "rotor",
+            "modal",
+            "--model",
+            model,
+            "--speed-hz",
+            "50",
+            "--json",
+        ]))
+    };
+    let want: serde_json::Value = serde_json::from_str(&modal(MODEL)).unwrap();
+    for form in ["entries", "rows"] {
+        let out = d.join(format!("{form}.toml"));
+        let text = ok(&run(&[
+            "rotor",
+            "export",
+            "--model",
+            MODEL,
+            "--form",
+            form,
+            "--out",
+            out.to_str().unwrap(),
+        ]));
+        assert!(text.is_empty(), "{text}");
+        let body = std::fs::read_to_string(&out).unwrap();
+        assert_eq!(body.contains("values = ["), form == "entries", "{form}");
+        let got: serde_json::Value = serde_json::from_str(&modal(out.to_str().unwrap())).unwrap();
+        assert_eq!(got["modes"], want["modes"], "{form}");
+    }
+    let bad = run(&[
+        "rotor",
+        "export",
+        "--model",
+        MODEL,
+        "--out",
+        d.join("x.csv").to_str().unwrap(),
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(!d.join("x.csv").exists());
+}

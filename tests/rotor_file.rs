@@ -224,3 +224,141 @@ fn wrong_type_in_a_matrix_file_names_the_line() {
         "{e}"
     );
 }
+
+/// The two-coordinate rotor with its matrices as entries (M's first diagonal entry split in
+/// two to show that repeated positions are summed, D and G given as rows: forms mix).
+const TWO_DOF_ENTRIES: &str = r#"
+[rotor]
+size = 2
+damping = [[10.0, 0.0], [0.0, 10.0]]
+gyroscopic = [[0.0, 0.5], [-0.5, 0.0]]
+bearing_jacobian = [[1.0, 0.0], [0.0, 1.0]]
+unbalance_re = [1e-3, 0.0]
+unbalance_im = [0.0, -1e-3]
+mass = { rows = [0, 1, 0], cols = [0, 1, 0], values = [1.5, 2.0, 0.5] }
+stiffness = { rows = [0, 1], cols = [0, 1], values = [8e4, 8e4] }
+"#;
+
+fn same_matrices(a: &hydrorotor::rotor::RotorModel, b: &hydrorotor::rotor::RotorModel) {
+    for (x, y) in [
+        (&a.mass, &b.mass),
+        (&a.damping, &b.damping),
+        (&a.gyroscopic, &b.gyroscopic),
+        (&a.stiffness, &b.stiffness),
+        (&a.bearing_jacobian, &b.bearing_jacobian),
+    ] {
+        assert_eq!((x.nrows(), x.ncols()), (y.nrows(), y.ncols()));
+        for i in 0..x.nrows() {
+            for j in 0..x.ncols() {
+                assert_eq!(x[(i, j)], y[(i, j)], "entry ({i}, {j})");
+            }
+        }
+    }
+    assert_eq!(a.unbalance, b.unbalance);
+    assert_eq!(a.dof_names, b.dof_names);
+}
+
+/// Entries (summed where repeated) and rows give the same model, on the dense and on the
+/// sparse path (which builds it without an f×f matrix).
+#[test]
+fn entries_form_equals_rows_form() {
+    let rows = rotor_from_toml_str(TWO_DOF, "two.toml").unwrap();
+    let entries = rotor_from_toml_str(TWO_DOF_ENTRIES, "two-entries.toml").unwrap();
+    same_matrices(&rows, &entries);
+    let f = hydrorotor::rotor::file::RotorFile::from_toml_str(TWO_DOF_ENTRIES, "two-entries.toml").unwrap();
+    let sparse = f.to_sparse("two-entries.toml").unwrap().to_dense().unwrap();
+    same_matrices(&rows, &sparse);
+}
+
+/// The FE example exported as entries (`rotor export`, committed as
+/// examples/rotor-friswell-5-9-1-entries.toml) reads back bit for bit, through a fresh export
+/// too, with speed tables (the ROSS-style rotor of tests/data).
+#[test]
+fn exported_entries_round_trip_bit_for_bit() {
+    use hydrorotor::rotor::{load_rotor_sparse, to_matrix_entries_toml};
+    let fe = load_rotor(&example_path()).unwrap();
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/rotor-friswell-5-9-1-entries.toml");
+    same_matrices(&fe, &load_rotor(&shipped).unwrap());
+    let text = to_matrix_entries_toml(&load_rotor_sparse(&example_path()).unwrap()).unwrap();
+    assert!(text.contains("size = 28"), "{}", &text[..200]);
+    same_matrices(&fe, &rotor_from_toml_str(&text, "export.toml").unwrap());
+    // with speed-dependent bearing tables
+    let ross = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/ross-rotor-damped.toml");
+    let a = load_rotor_sparse(&ross).unwrap();
+    let back =
+        hydrorotor::rotor::file::RotorFile::from_toml_str(&to_matrix_entries_toml(&a).unwrap(), "e.toml")
+            .unwrap()
+            .to_sparse("e.toml")
+            .unwrap();
+    assert!(!a.speed_terms.is_empty(), "the example needs speed tables");
+    assert_eq!(a.speed_terms.len(), back.speed_terms.len());
+    for (x, y) in a.speed_terms.iter().zip(&back.speed_terms) {
+        assert_eq!((&x.name, &x.speeds_rad_s.len()), (&y.name, &y.speeds_rad_s.len()));
+        assert_eq!((&x.stiffness, &x.damping), (&y.stiffness, &y.damping));
+        for (u, v) in x.speeds_rad_s.iter().zip(&y.speeds_rad_s) {
+            assert!(
+                (u - v).abs() <= 4.0 * f64::EPSILON * u.abs(),
+                "{u} vs {v} (Hz in the file)"
+            );
+        }
+        assert_eq!(x.map.as_ref(), y.map.as_ref());
+    }
+    same_matrices(&a.to_dense().unwrap(), &back.to_dense().unwrap());
+}
+
+/// Every defect of the entries form is one line naming the file, the matrix, the entry and
+/// the allowed range; a `size` too large for memory is refused before allocation.
+#[test]
+fn entries_form_errors_are_named() {
+    let sparse_err = |text: &str| {
+        let f = hydrorotor::rotor::file::RotorFile::from_toml_str(text, "bad.toml");
+        let e = f
+            .and_then(|f| f.to_sparse("bad.toml").map(|_| ()))
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains('\n') && e.starts_with("bad.toml"), "{e}");
+        e
+    };
+    let e = err_of(&TWO_DOF_ENTRIES.replace("size = 2\n", ""));
+    assert!(e.contains("`size`") && e.contains("entries"), "{e}");
+    let e = err_of(&TWO_DOF_ENTRIES.replace("size = 2", "size = 3"));
+    assert!(
+        e.contains("rotor matrix `damping`") && e.contains("expected 3"),
+        "{e}"
+    );
+    let e = err_of(&TWO_DOF_ENTRIES.replace("rows = [0, 1], cols = [0, 1]", "rows = [0, 2], cols = [0, 1]"));
+    assert!(
+        e.contains("`stiffness`") && e.contains("entry 1 at (2, 1)") && e.contains("2×2"),
+        "{e}"
+    );
+    let e = err_of(&TWO_DOF_ENTRIES.replace("values = [8e4, 8e4]", "values = [8e4]"));
+    assert!(e.contains("`stiffness`") && e.contains("2, 2 and 1"), "{e}");
+    let e = err_of(&TWO_DOF_ENTRIES.replace("values = [8e4, 8e4]", "values = [8e4, nan]"));
+    assert!(e.contains("entry 1 at (1, 1) = NaN is not finite"), "{e}");
+    let e = err_of(&TWO_DOF_ENTRIES.replace("values = [8e4, 8e4]", "vals = [8e4, 8e4]"));
+    assert!(e.contains("vals"), "{e}");
+    let e = err_of(&TWO_DOF_ENTRIES.replace("rows = [0, 1], cols = [0, 1]", "rows = [0, -1], cols = [0, 1]"));
+    assert!(e.contains("-1"), "{e}");
+    // an unsymmetric M on the sparse path (no f×f matrix)
+    let e = sparse_err(&TWO_DOF_ENTRIES.replace(
+        "rows = [0, 1, 0], cols = [0, 1, 0], values = [1.5, 2.0, 0.5]",
+        "rows = [0, 1, 0], cols = [0, 1, 1], values = [2.0, 2.0, 0.5]",
+    ));
+    assert!(e.contains("`mass`") && e.contains("not symmetric"), "{e}");
+    for huge in ["size = 1000000000000", "size = 4000000000"] {
+        let text = TWO_DOF_ENTRIES
+            .replace("size = 2", huge)
+            .replace(
+                "damping = [[10.0, 0.0], [0.0, 10.0]]",
+                "damping = { rows = [], cols = [], values = [] }",
+            )
+            .replace(
+                "gyroscopic = [[0.0, 0.5], [-0.5, 0.0]]",
+                "gyroscopic = { rows = [], cols = [], values = [] }",
+            );
+        let e = sparse_err(&text);
+        assert!(e.contains("memory") && e.contains("too large"), "{e}");
+        let e = err_of(&text);
+        assert!(e.contains("memory") && e.contains("too large"), "{e}");
+    }
+}

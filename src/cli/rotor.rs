@@ -26,6 +26,31 @@ pub enum RotorCmd {
     Unbalance(UnbalanceArgs),
     /// Ritz reduction to the lowest undamped modes; writes a matrix-form rotor file.
     Reduce(ReduceArgs),
+    /// Write a rotor model file (any form: FE, ROSS, matrix) in matrix form, its matrices as
+    /// non-zero entries (any size) or as rows.
+    Export(ExportArgs),
+}
+
+/// `--form` of `rotor export`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExportForm {
+    /// Non-zero entries `{ rows, cols, values }`: O(non-zeros), for any size.
+    Entries,
+    /// Every entry, row by row (dense: refused when the model is too large for memory).
+    Rows,
+}
+
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// Rotor model file (TOML: matrix form, FE form or a ROSS 2.x rotor).
+    #[arg(long)]
+    model: PathBuf,
+    /// How the matrices are written.
+    #[arg(long, value_enum, default_value_t = ExportForm::Entries)]
+    form: ExportForm,
+    /// Output: the model in matrix form (TOML); stdout when absent.
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 /// `--solver`: which implementation runs.
@@ -215,6 +240,7 @@ pub fn run(cmd: RotorCmd) -> anyhow::Result<()> {
         RotorCmd::Campbell(a) => return campbell_cmd(a),
         RotorCmd::Unbalance(a) => return unbalance_cmd(a),
         RotorCmd::Reduce(a) => reduce(a),
+        RotorCmd::Export(a) => export(a),
     }?;
     Ok(())
 }
@@ -500,6 +526,26 @@ fn unbalance_cmd(a: UnbalanceArgs) -> anyhow::Result<()> {
         )?;
     }
     Ok(())
+}
+
+fn export(a: ExportArgs) -> Result<()> {
+    if let Some(p) = &a.out {
+        super::common::out_format("--out", p, &[super::common::OutFormat::Toml])?;
+    }
+    let (sp, notes) = load_rotor_sparse_noted(&a.model)?;
+    super::common::print_rotor_notes(&a.model, &notes, &sp.speed_terms, &[]);
+    let body = match a.form {
+        ExportForm::Entries => hydrorotor::rotor::to_matrix_entries_toml(&sp)?,
+        ExportForm::Rows => to_matrix_toml(&sp.to_dense()?)?,
+    };
+    let header = format!(
+        "# {} in matrix form ({} coordinates, {} stored entries; written by hydrorotor {})\n",
+        a.model.display(),
+        sp.n_dof(),
+        sp.nnz(),
+        env!("CARGO_PKG_VERSION")
+    );
+    write_or_stdout(a.out.as_deref(), &(header + &body))
 }
 
 fn reduce(a: ReduceArgs) -> Result<()> {

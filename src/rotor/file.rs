@@ -11,6 +11,9 @@
 //!   unbalance_re = [...]              # optional, f entries, kg·m: h(t) =
 //!   unbalance_im = [...]              #   Ω²·Re((unbalance_re + i·unbalance_im)·e^{iΩt})
 //!   dof_names = ["x0", "y0", ...]     # optional; `x<k>`/`y<k>` pairs name node k
+//!   # any matrix may instead list its non-zero entries (0-based, repeats summed); `size = f`
+//!   # is then required when `mass` is one of them:
+//!   # stiffness = { rows = [0, 0, 1], cols = [0, 1, 1], values = [2e6, -1e6, 2e6] }
 //!
 //!   [[rotor.speed_term]]              # optional, any number: speed-dependent bearings
 //!   name = "bearing at node 0"        #   Q(Ω) += T·K_b(Ω)·Tᵀ, P(Ω) += T·C_b(Ω)·Tᵀ
@@ -43,16 +46,20 @@ use std::path::Path;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MatrixRotor {
+    /// f, the number of coordinates: needed when `mass` is given as entries, else optional
+    /// (and then equal to the rows of `mass`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size: Option<usize>,
     /// M, f×f.
-    pub mass: Vec<Vec<f64>>,
+    pub mass: FileMatrix,
     /// D, f×f.
-    pub damping: Vec<Vec<f64>>,
+    pub damping: FileMatrix,
     /// G, f×f (per rad/s).
-    pub gyroscopic: Vec<Vec<f64>>,
+    pub gyroscopic: FileMatrix,
     /// Q, f×f.
-    pub stiffness: Vec<Vec<f64>>,
+    pub stiffness: FileMatrix,
     /// J_L, 2×f.
-    pub bearing_jacobian: Vec<Vec<f64>>,
+    pub bearing_jacobian: FileMatrix,
     /// Re u, f entries, kg·m (zero if absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unbalance_re: Option<Vec<f64>>,
@@ -77,7 +84,7 @@ pub struct MatrixSpeedTerm {
     /// Name, for messages.
     pub name: String,
     /// T, f × 2.
-    pub map: Vec<Vec<f64>>,
+    pub map: FileMatrix,
     /// Table speeds, Hz, strictly increasing.
     pub speeds_hz: Vec<f64>,
     /// `[k_xx, k_xy, k_yx, k_yy]` per speed, N/m.
@@ -103,6 +110,139 @@ pub struct MatrixRotorFile {
     pub rotor: MatrixRotor,
 }
 
+/// A matrix in a matrix-form file: a list of rows (`m[i][j]` = M_ij), or its non-zero
+/// entries (`{ rows = [...], cols = [...], values = [...] }`, 0-based indices, repeated
+/// positions summed as in FE assembly). The entries form keeps a large banded model's file
+/// O(non-zeros): ROSS's compressor is 1.1 MB as rows (2.6 % of the entries non-zero), and a
+/// 5000-element rotor would be 3.2 GB per matrix.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum FileMatrix {
+    /// Every entry, row by row.
+    Rows(Vec<Vec<f64>>),
+    /// Non-zero entries.
+    Entries(MatrixEntries),
+}
+
+/// The entries form of a [`FileMatrix`]: `values[k]` at (`rows[k]`, `cols[k]`), 0-based.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatrixEntries {
+    /// Row index of each entry.
+    pub rows: Vec<usize>,
+    /// Column index of each entry.
+    pub cols: Vec<usize>,
+    /// Value of each entry.
+    pub values: Vec<f64>,
+}
+
+impl From<Vec<Vec<f64>>> for FileMatrix {
+    fn from(rows: Vec<Vec<f64>>) -> Self {
+        FileMatrix::Rows(rows)
+    }
+}
+
+impl<'de> Deserialize<'de> for FileMatrix {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = FileMatrix;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "a matrix: a list of rows, or a table `{ rows = [...], cols = [...], values = [...] }`",
+                )
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<FileMatrix, A::Error> {
+                let mut rows = Vec::with_capacity(seq.size_hint().unwrap_or(0));
+                while let Some(r) = seq.next_element::<Vec<f64>>()? {
+                    rows.push(r);
+                }
+                Ok(FileMatrix::Rows(rows))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> std::result::Result<FileMatrix, A::Error> {
+                MatrixEntries::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(FileMatrix::Entries)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl FileMatrix {
+    /// Rows as written (the rows form), for the row count that sets f.
+    fn row_count(&self) -> Option<usize> {
+        match self {
+            FileMatrix::Rows(r) => Some(r.len()),
+            FileMatrix::Entries(_) => None,
+        }
+    }
+
+    /// Visit every non-zero entry `(row, col, value)` of an `nrows × ncols` matrix after
+    /// checking the shape, the indices and that every value is finite; `name` words the error.
+    fn for_each_nonzero(
+        &self,
+        name: &str,
+        nrows: usize,
+        ncols: usize,
+        mut visit: impl FnMut(usize, usize, f64),
+    ) -> Result<()> {
+        match self {
+            FileMatrix::Rows(rows) => {
+                let m = to_mat(name, rows, nrows, ncols)?;
+                for j in 0..ncols {
+                    for i in 0..nrows {
+                        if m[(i, j)] != 0.0 {
+                            visit(i, j, m[(i, j)]);
+                        }
+                    }
+                }
+            }
+            FileMatrix::Entries(e) => {
+                let bad = |message: String| Err(Error::invalid(format!("rotor matrix `{name}`"), message));
+                if e.rows.len() != e.values.len() || e.cols.len() != e.values.len() {
+                    return bad(format!(
+                        "`rows`, `cols` and `values` have {}, {} and {} entries: they must be equally long",
+                        e.rows.len(),
+                        e.cols.len(),
+                        e.values.len()
+                    ));
+                }
+                for k in 0..e.values.len() {
+                    let (i, j, v) = (e.rows[k], e.cols[k], e.values[k]);
+                    if i >= nrows || j >= ncols {
+                        return bad(format!(
+                            "entry {k} at ({i}, {j}) lies outside the {nrows}×{ncols} matrix (indices are 0-based)"
+                        ));
+                    }
+                    if !v.is_finite() {
+                        return bad(format!("entry {k} at ({i}, {j}) = {v} is not finite"));
+                    }
+                    if v != 0.0 {
+                        visit(i, j, v);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The dense `nrows × ncols` matrix (entries summed where repeated).
+    fn to_dense(&self, name: &str, nrows: usize, ncols: usize) -> Result<Mat<f64>> {
+        if let FileMatrix::Rows(rows) = self {
+            return to_mat(name, rows, nrows, ncols);
+        }
+        let mut m = Mat::<f64>::zeros(nrows, ncols);
+        self.for_each_nonzero(name, nrows, ncols, |i, j, v| m[(i, j)] += v)?;
+        Ok(m)
+    }
+}
+
 fn to_mat(name: &str, rows: &[Vec<f64>], nrows: usize, ncols: usize) -> Result<Mat<f64>> {
     use crate::io::matrix_rows::{from_rows, RowsDefect};
     from_rows(rows, nrows, ncols).map_err(|d| {
@@ -124,20 +264,35 @@ fn to_mat(name: &str, rows: &[Vec<f64>], nrows: usize, ncols: usize) -> Result<M
 }
 
 impl MatrixRotor {
-    /// Build and validate the [`RotorModel`].
-    pub fn to_model(&self) -> Result<RotorModel> {
-        let f = self.mass.len();
+    /// f: `size`, or the rows of `mass` (the two must agree where both are given).
+    fn dim(&self) -> Result<usize> {
+        let f = match (self.size, self.mass.row_count()) {
+            (Some(n), Some(r)) if n != r => {
+                return Err(Error::invalid(
+                    "rotor `size`",
+                    format!("is {n} but `mass` has {r} rows"),
+                ))
+            }
+            (Some(n), _) => n,
+            (None, Some(r)) => r,
+            (None, None) => {
+                return Err(Error::invalid(
+                    "rotor `size`",
+                    "is missing: it gives f, the number of coordinates, when `mass` is given as entries",
+                ))
+            }
+        };
         if f == 0 {
             return Err(Error::invalid(
                 "rotor matrix `mass`",
                 "is empty: the rotor needs at least one coordinate",
             ));
         }
-        let mass = to_mat("mass", &self.mass, f, f)?;
-        let damping = to_mat("damping", &self.damping, f, f)?;
-        let gyroscopic = to_mat("gyroscopic", &self.gyroscopic, f, f)?;
-        let stiffness = to_mat("stiffness", &self.stiffness, f, f)?;
-        let bearing_jacobian = to_mat("bearing_jacobian", &self.bearing_jacobian, 2, f)?;
+        Ok(f)
+    }
+
+    /// The vectors and tables every form shares: unbalance, coordinate names, speed terms.
+    fn couplings(&self, f: usize) -> Result<(Vec<Complex64>, Vec<String>, Vec<SpeedTerm>)> {
         let part = |name: &str, v: &Option<Vec<f64>>| -> Result<Vec<f64>> {
             match v {
                 None => Ok(vec![0.0; f]),
@@ -168,7 +323,7 @@ impl MatrixRotor {
             .map(|(k, t)| {
                 Ok(SpeedTerm {
                     name: t.name.clone(),
-                    map: to_mat(&format!("speed_term #{} map", k + 1), &t.map, f, 2)?,
+                    map: t.map.to_dense(&format!("speed_term #{} map", k + 1), f, 2)?,
                     speeds_rad_s: t
                         .speeds_hz
                         .iter()
@@ -180,6 +335,22 @@ impl MatrixRotor {
                 })
             })
             .collect::<Result<Vec<_>>>()?;
+        Ok((unbalance, dof_names, speed_terms))
+    }
+
+    /// Build and validate the [`RotorModel`].
+    pub fn to_model(&self) -> Result<RotorModel> {
+        let f = self.dim()?;
+        if !self.all_rows() {
+            // rows are already in memory; entries with a large `size` would not be
+            super::size::check("dense rotor model", super::size::dense_model_bytes(f))?;
+        }
+        let mass = self.mass.to_dense("mass", f, f)?;
+        let damping = self.damping.to_dense("damping", f, f)?;
+        let gyroscopic = self.gyroscopic.to_dense("gyroscopic", f, f)?;
+        let stiffness = self.stiffness.to_dense("stiffness", f, f)?;
+        let bearing_jacobian = self.bearing_jacobian.to_dense("bearing_jacobian", 2, f)?;
+        let (unbalance, dof_names, speed_terms) = self.couplings(f)?;
         let model = RotorModel {
             mass,
             damping,
@@ -194,15 +365,93 @@ impl MatrixRotor {
         Ok(model)
     }
 
-    /// The matrix form of `model` (speed-dependent bearing tables included).
-    pub fn from_model(model: &RotorModel) -> Result<Self> {
-        let rows = crate::io::matrix_rows::to_rows;
-        Ok(MatrixRotor {
-            mass: rows(&model.mass),
-            damping: rows(&model.damping),
-            gyroscopic: rows(&model.gyroscopic),
-            stiffness: rows(&model.stiffness),
-            bearing_jacobian: rows(&model.bearing_jacobian),
+    /// True when the four f×f matrices are all given as rows (then the dense model is built
+    /// and checked whole, positive definiteness of M included).
+    fn all_rows(&self) -> bool {
+        [&self.mass, &self.damping, &self.gyroscopic, &self.stiffness]
+            .iter()
+            .all(|m| matches!(m, FileMatrix::Rows(_)))
+    }
+
+    /// Build the [`SparseRotor`] straight from the entries (memory O(non-zeros), no f×f
+    /// matrix), checked as [`SparseRotor::validate`] and
+    /// [`super::model::check_couplings`] do.
+    pub fn to_sparse_model(&self) -> Result<SparseRotor> {
+        use super::sparse::{Part, Triplets};
+        let f = self.dim()?;
+        let entries: usize = [&self.mass, &self.damping, &self.gyroscopic, &self.stiffness]
+            .iter()
+            .map(|m| match m {
+                FileMatrix::Rows(r) => r.iter().map(Vec::len).sum(),
+                FileMatrix::Entries(e) => e.values.len(),
+            })
+            .sum();
+        // pattern (index, 4 values), names, J_L and the speed terms' maps: refuse a `size`
+        // the machine cannot hold before anything of that size is allocated
+        let per_coordinate = 96 + 16 * (self.speed_term.len() as u64 + 1);
+        super::size::check(
+            "sparse rotor model",
+            per_coordinate * f as u64 + 72 * entries as u64,
+        )?;
+        let mut t = Triplets::default();
+        for (name, m, part) in [
+            ("mass", &self.mass, Part::Mass),
+            ("damping", &self.damping, Part::Damping),
+            ("gyroscopic", &self.gyroscopic, Part::Gyroscopic),
+            ("stiffness", &self.stiffness, Part::Stiffness),
+        ] {
+            m.for_each_nonzero(name, f, f, |i, j, v| t.add(part, i, j, v))?;
+        }
+        let bearing_jacobian = self.bearing_jacobian.to_dense("bearing_jacobian", 2, f)?;
+        let (unbalance, dof_names, speed_terms) = self.couplings(f)?;
+        super::model::check_couplings(&bearing_jacobian, &speed_terms, f)?;
+        SparseRotor::from_triplets(f, t, bearing_jacobian, unbalance, dof_names, speed_terms)
+    }
+
+    /// The matrix form of a sparse model with its matrices (and the speed terms' maps) as
+    /// entries: O(non-zeros), whatever the size (see [`FileMatrix`]). Exact zeros on the
+    /// pattern are left out; J_L stays in rows (2×f).
+    pub fn from_sparse(model: &SparseRotor) -> Self {
+        let f = model.n_dof();
+        let mut e: [MatrixEntries; 4] = std::array::from_fn(|_| MatrixEntries {
+            rows: Vec::new(),
+            cols: Vec::new(),
+            values: Vec::new(),
+        });
+        model.for_each_entry(|i, j, v| {
+            for (k, &x) in v.iter().enumerate() {
+                if x != 0.0 {
+                    e[k].rows.push(i);
+                    e[k].cols.push(j);
+                    e[k].values.push(x);
+                }
+            }
+        });
+        let [mass, damping, gyroscopic, stiffness] = e.map(FileMatrix::Entries);
+        let map_entries = |m: &Mat<f64>| {
+            let mut out = MatrixEntries {
+                rows: Vec::new(),
+                cols: Vec::new(),
+                values: Vec::new(),
+            };
+            for i in 0..m.nrows() {
+                for j in 0..m.ncols() {
+                    if m[(i, j)] != 0.0 {
+                        out.rows.push(i);
+                        out.cols.push(j);
+                        out.values.push(m[(i, j)]);
+                    }
+                }
+            }
+            FileMatrix::Entries(out)
+        };
+        MatrixRotor {
+            size: Some(f),
+            mass,
+            damping,
+            gyroscopic,
+            stiffness,
+            bearing_jacobian: crate::io::matrix_rows::to_rows(&model.bearing_jacobian).into(),
             unbalance_re: Some(model.unbalance.iter().map(|c| c.re).collect()),
             unbalance_im: Some(model.unbalance.iter().map(|c| c.im).collect()),
             dof_names: Some(model.dof_names.clone()),
@@ -211,7 +460,39 @@ impl MatrixRotor {
                 .iter()
                 .map(|t| MatrixSpeedTerm {
                     name: t.name.clone(),
-                    map: rows(&t.map),
+                    map: map_entries(&t.map),
+                    speeds_hz: t
+                        .speeds_rad_s
+                        .iter()
+                        .map(|w| w / (2.0 * std::f64::consts::PI))
+                        .collect(),
+                    stiffness_n_m: t.stiffness.clone(),
+                    damping_ns_m: t.damping.clone(),
+                    interpolation: t.interpolation,
+                })
+                .collect(),
+        }
+    }
+
+    /// The matrix form of `model` (speed-dependent bearing tables included).
+    pub fn from_model(model: &RotorModel) -> Result<Self> {
+        let rows = crate::io::matrix_rows::to_rows;
+        Ok(MatrixRotor {
+            size: None,
+            mass: rows(&model.mass).into(),
+            damping: rows(&model.damping).into(),
+            gyroscopic: rows(&model.gyroscopic).into(),
+            stiffness: rows(&model.stiffness).into(),
+            bearing_jacobian: rows(&model.bearing_jacobian).into(),
+            unbalance_re: Some(model.unbalance.iter().map(|c| c.re).collect()),
+            unbalance_im: Some(model.unbalance.iter().map(|c| c.im).collect()),
+            dof_names: Some(model.dof_names.clone()),
+            speed_term: model
+                .speed_terms
+                .iter()
+                .map(|t| MatrixSpeedTerm {
+                    name: t.name.clone(),
+                    map: rows(&t.map).into(),
                     speeds_hz: t
                         .speeds_rad_s
                         .iter()
@@ -318,11 +599,15 @@ fn in_file(origin: &str, e: Error) -> Error {
 }
 
 impl RotorFile {
-    /// Build the [`SparseRotor`]: the FE form assembles sparse directly (O(N) memory), the
-    /// matrix form goes through the dense model. Errors are prefixed with `origin`.
+    /// Build the [`SparseRotor`]: the FE form assembles sparse directly (O(N) memory), so does
+    /// the matrix form with its matrices as entries; with rows it goes through the dense model.
+    /// Errors are prefixed with `origin`.
     pub fn to_sparse(&self, origin: &str) -> Result<SparseRotor> {
         let r = match self {
-            RotorFile::Matrix(m) => m.rotor.to_model().and_then(|d| SparseRotor::from_dense(&d)),
+            RotorFile::Matrix(m) if m.rotor.all_rows() => {
+                m.rotor.to_model().and_then(|d| SparseRotor::from_dense(&d))
+            }
+            RotorFile::Matrix(m) => m.rotor.to_sparse_model(),
             RotorFile::Fe(s) => s.assemble_sparse(),
             RotorFile::Ross(r) => r.spec.assemble_sparse(),
         };
@@ -362,6 +647,14 @@ pub fn load_rotor_noted(path: &Path) -> Result<(RotorModel, Vec<String>)> {
     let file = RotorFile::from_toml_str(&text, &origin)?;
     let model = file.to_model(&origin)?;
     Ok((model, file.notes()))
+}
+
+/// The matrix-form TOML text of a sparse model with its matrices as entries (full precision;
+/// see [`MatrixRotor::from_sparse`]).
+pub fn to_matrix_entries_toml(model: &SparseRotor) -> Result<String> {
+    crate::io::to_toml_string(&MatrixRotorFile {
+        rotor: MatrixRotor::from_sparse(model),
+    })
 }
 
 /// The matrix-form TOML text of `model` (full precision: numbers round-trip exactly).

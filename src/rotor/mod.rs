@@ -37,7 +37,7 @@ pub mod unbalance;
 pub use builder::RotorBuilder;
 pub use file::{
     load_rotor, load_rotor_noted, load_rotor_sparse, load_rotor_sparse_noted, rotor_from_toml_str,
-    to_matrix_toml,
+    to_matrix_entries_toml, to_matrix_toml,
 };
 pub use model::{RotorModel, SpeedTerm};
 pub use sparse::SparseRotor;

@@ -261,50 +261,13 @@ impl RotorModel {
                 "is not positive definite (every coordinate needs inertia)",
             ));
         }
-        if self.bearing_jacobian.nrows() != 2 || self.bearing_jacobian.ncols() != f {
-            return Err(Error::invalid(
-                "bearing_jacobian",
-                format!(
-                    "is {}×{}, expected 2×{f} (J_L maps the {f} coordinates to x_L, y_L)",
-                    self.bearing_jacobian.nrows(),
-                    self.bearing_jacobian.ncols()
-                ),
-            ));
-        }
         if self.unbalance.len() != f {
             return Err(Error::invalid(
                 "unbalance",
                 format!("has {} entries, expected {f}", self.unbalance.len()),
             ));
         }
-        let bj_scale = self.bearing_jacobian.norm_max();
-        if !bj_scale.is_finite() || bj_scale == 0.0 {
-            return Err(Error::invalid(
-                "bearing_jacobian",
-                "must have finite entries and not be all zero",
-            ));
-        }
-        for t in &self.speed_terms {
-            let ok_shape = t.map.nrows() == f && t.map.ncols() == 2;
-            let n = t.speeds_rad_s.len();
-            let ok_table = n >= 1
-                && t.stiffness.len() == n
-                && t.damping.len() == n
-                && t.speeds_rad_s.windows(2).all(|w| w[1] > w[0])
-                && t.speeds_rad_s.iter().all(|v| v.is_finite())
-                && t.stiffness
-                    .iter()
-                    .chain(&t.damping)
-                    .flatten()
-                    .all(|v| v.is_finite());
-            if !ok_shape || !ok_table {
-                return Err(Error::invalid(
-                    format!("speed-dependent term `{}`", t.name),
-                    "needs a f×2 map and finite tables with strictly increasing speeds",
-                ));
-            }
-            super::table::check(t.interpolation, n, &format!("speed-dependent term `{}`", t.name))?;
-        }
+        check_couplings(&self.bearing_jacobian, &self.speed_terms, f)?;
         if self.dof_names.len() != f {
             return Err(Error::invalid(
                 "dof_names",
@@ -313,6 +276,55 @@ impl RotorModel {
         }
         Ok(())
     }
+}
+
+/// Checks of J_L (2×f, finite, not all zero) and of the speed-dependent terms (f×2 maps,
+/// finite tables with strictly increasing speeds, a table the interpolation can use), shared
+/// by [`RotorModel::validate`] and the sparse models.
+pub(crate) fn check_couplings(
+    bearing_jacobian: &Mat<f64>,
+    speed_terms: &[SpeedTerm],
+    f: usize,
+) -> Result<()> {
+    if bearing_jacobian.nrows() != 2 || bearing_jacobian.ncols() != f {
+        return Err(Error::invalid(
+            "bearing_jacobian",
+            format!(
+                "is {}×{}, expected 2×{f} (J_L maps the {f} coordinates to x_L, y_L)",
+                bearing_jacobian.nrows(),
+                bearing_jacobian.ncols()
+            ),
+        ));
+    }
+    let bj_scale = bearing_jacobian.norm_max();
+    if !bj_scale.is_finite() || bj_scale == 0.0 {
+        return Err(Error::invalid(
+            "bearing_jacobian",
+            "must have finite entries and not be all zero",
+        ));
+    }
+    for t in speed_terms {
+        let ok_shape = t.map.nrows() == f && t.map.ncols() == 2;
+        let n = t.speeds_rad_s.len();
+        let ok_table = n >= 1
+            && t.stiffness.len() == n
+            && t.damping.len() == n
+            && t.speeds_rad_s.windows(2).all(|w| w[1] > w[0])
+            && t.speeds_rad_s.iter().all(|v| v.is_finite())
+            && t.stiffness
+                .iter()
+                .chain(&t.damping)
+                .flatten()
+                .all(|v| v.is_finite());
+        if !ok_shape || !ok_table {
+            return Err(Error::invalid(
+                format!("speed-dependent term `{}`", t.name),
+                "needs a f×2 map and finite tables with strictly increasing speeds",
+            ));
+        }
+        super::table::check(t.interpolation, n, &format!("speed-dependent term `{}`", t.name))?;
+    }
+    Ok(())
 }
 
 /// One note per speed-dependent table that `speeds_rad_s` leave (below its first or above
