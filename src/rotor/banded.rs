@@ -16,6 +16,11 @@
 //! that band is wide, [`BandPlan::new`] returns `None` and the caller keeps the general
 //! sparse LU.
 //!
+//! On x86-64 with AVX2 and FMA (detected at run time) the multiply-subtracts run two complex
+//! numbers per 256-bit register (`vfmaddsub`), and the factor's rank-1 update keeps the
+//! column of L (up to 8 entries) in registers across the up to kl + ku columns it updates:
+//! the 5000-element rotor's 1000-speed unbalance sweep 3.4 → 2.45 s CPU.
+//!
 //! Storage is LAPACK's: entry (i, j) at `ab[j·ldab + kl + ku + i − j]`, ldab = 2kl + ku + 1;
 //! the first kl rows of each column hold the fill of the row interchanges.
 
@@ -192,25 +197,27 @@ impl BandLu {
 
     /// Factorise the stored matrix in place (partial pivoting by |re| + |im|, as LAPACK).
     /// `Err(j)`: the pivot of column j is exactly zero (the matrix is singular). On x86-64
-    /// with AVX2 and FMA (detected at run time) the same code is compiled for those
-    /// instructions: identical operations, a wider register file.
+    /// with AVX2 and FMA (detected at run time) the multiply-subtracts of the rank-1 updates run
+    /// two complex numbers per 256-bit register ([`avx2::SubScaled`]); elsewhere one at a time.
+    /// The two round differently (a fused multiply-add per product): agreement to rounding
+    /// is tested, not bit equality.
     pub fn factor(&mut self) -> Result<(), usize> {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports the features the function is compiled for (checked above).
-            return unsafe { self.factor_avx2() };
+        if let Some(k) = avx2::SubScaled::detect() {
+            // SAFETY: `detect` returned the token only because the CPU has AVX2 and FMA.
+            return unsafe { self.factor_avx2(k) };
         }
-        self.factor_portable()
+        self.factor_with(Portable)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn factor_avx2(&mut self) -> Result<(), usize> {
-        self.factor_portable()
+    unsafe fn factor_avx2(&mut self, k: avx2::SubScaled) -> Result<(), usize> {
+        self.factor_with(k)
     }
 
     #[inline(always)]
-    fn factor_portable(&mut self) -> Result<(), usize> {
+    fn factor_with(&mut self, kernel: impl SubScaled) -> Result<(), usize> {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let ldab = 2 * kl + ku + 1;
         let kv = kl + ku;
@@ -249,19 +256,10 @@ impl BandLu {
             for v in &mut self.ab[col + 1..=col + km] {
                 *v *= recip;
             }
-            // rank-1 update of rows j+1..=j+km, columns j+1..=ju
+            // rank-1 update of rows j+1..=j+km, columns j+1..=ju: column c's row j at
+            // (c − j − 1)·ldab + kv − (c − j) of the columns after j, a step of ldab − 1
             let (left, right) = self.ab.split_at_mut((j + 1) * ldab);
-            let l = &left[col + 1..=col + km];
-            for c in j + 1..=ju {
-                let off = (c - j - 1) * ldab + kv - (c - j);
-                let u = right[off];
-                if u == C::new(0.0, 0.0) {
-                    continue;
-                }
-                for (t, &lp) in right[off + 1..=off + km].iter_mut().zip(l) {
-                    *t -= lp * u;
-                }
-            }
+            kernel.rank1_update(right, &left[col + 1..=col + km], kv - 1, ldab - 1, ju - j);
         }
         match first_zero {
             Some(j) => Err(j),
@@ -282,21 +280,21 @@ impl BandLu {
     /// `b` before `keep_from` are left as partial sums, not solution values.
     pub fn solve_range_in_place(&self, b: &mut [C], b_from: usize, keep_from: usize) {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports the features the function is compiled for (checked above).
-            return unsafe { self.solve_range_avx2(b, b_from, keep_from) };
+        if let Some(k) = avx2::SubScaled::detect() {
+            // SAFETY: `detect` returned the token only because the CPU has AVX2 and FMA.
+            return unsafe { self.solve_range_avx2(k, b, b_from, keep_from) };
         }
-        self.solve_range(b, b_from, keep_from)
+        self.solve_range(Portable, b, b_from, keep_from)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn solve_range_avx2(&self, b: &mut [C], b_from: usize, keep_from: usize) {
-        self.solve_range(b, b_from, keep_from)
+    unsafe fn solve_range_avx2(&self, k: avx2::SubScaled, b: &mut [C], b_from: usize, keep_from: usize) {
+        self.solve_range(k, b, b_from, keep_from)
     }
 
     #[inline(always)]
-    fn solve_range(&self, b: &mut [C], b_from: usize, keep_from: usize) {
+    fn solve_range(&self, kernel: impl SubScaled, b: &mut [C], b_from: usize, keep_from: usize) {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let ldab = 2 * kl + ku + 1;
         let kv = kl + ku;
@@ -310,9 +308,7 @@ impl BandLu {
                 }
                 let bj = b[j];
                 let col = j * ldab + kv;
-                for (t, &lp) in b[j + 1..=j + lm].iter_mut().zip(&self.ab[col + 1..=col + lm]) {
-                    *t -= lp * bj;
-                }
+                kernel.sub_scaled(&mut b[j + 1..=j + lm], &self.ab[col + 1..=col + lm], bj);
             }
         }
         // U: upper triangular with kv superdiagonals, by columns
@@ -322,8 +318,182 @@ impl BandLu {
             b[j] = bj;
             let top = j.saturating_sub(kv);
             let len = j - top;
-            for (t, &u) in b[top..j].iter_mut().zip(&self.ab[col - len..col]) {
-                *t -= u * bj;
+            kernel.sub_scaled(&mut b[top..j], &self.ab[col - len..col], bj);
+        }
+    }
+}
+
+/// The inner loops of the banded factor and solve.
+trait SubScaled: Copy {
+    /// t ← t − l·u over equally long slices.
+    fn sub_scaled(self, t: &mut [C], l: &[C], u: C);
+
+    /// The factor's rank-1 update: for q < `ncols`, with u = a[start + q·step] (skipped when
+    /// zero), a[start + q·step + 1 ..= start + q·step + l.len()] −= l·u.
+    #[inline(always)]
+    fn rank1_update(self, a: &mut [C], l: &[C], start: usize, step: usize, ncols: usize) {
+        for q in 0..ncols {
+            let off = start + q * step;
+            let u = a[off];
+            if u != C::new(0.0, 0.0) {
+                self.sub_scaled(&mut a[off + 1..=off + l.len()], l, u);
+            }
+        }
+    }
+}
+
+/// One complex number at a time (any CPU).
+#[derive(Clone, Copy)]
+struct Portable;
+
+impl SubScaled for Portable {
+    #[inline(always)]
+    fn sub_scaled(self, t: &mut [C], l: &[C], u: C) {
+        for (t, &lp) in t.iter_mut().zip(l) {
+            *t -= lp * u;
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::C;
+    use std::arch::x86_64::*;
+
+    /// Two complex numbers per 256-bit register: l·u = l·Re u ∓ swap(l)·Im u by one
+    /// `fmaddsub` (even lanes subtract, odd lanes add). A token: only [`SubScaled::detect`]
+    /// makes one, on a CPU with AVX2 and FMA, so its safe method may use them.
+    #[derive(Clone, Copy)]
+    pub struct SubScaled(());
+
+    impl SubScaled {
+        /// The token when the CPU has AVX2 and FMA.
+        #[inline]
+        pub fn detect() -> Option<SubScaled> {
+            (is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")).then_some(SubScaled(()))
+        }
+    }
+
+    impl super::SubScaled for SubScaled {
+        #[inline(always)]
+        fn sub_scaled(self, t: &mut [C], l: &[C], u: C) {
+            let n = t.len().min(l.len());
+            let tp = t.as_mut_ptr() as *mut f64;
+            let lp = l.as_ptr() as *const f64;
+            // SAFETY: the token exists only on a CPU with AVX2 and FMA (`detect`); every load
+            // and store covers complex entries k, k + 1 < n (or k < n) of the two slices,
+            // whose f64 pairs are contiguous (Complex64 is #[repr(C)] {re, im}).
+            unsafe {
+                let ur = _mm256_set1_pd(u.re);
+                let ui = _mm256_set1_pd(u.im);
+                let mut k = 0;
+                while k + 2 <= n {
+                    let lv = _mm256_loadu_pd(lp.add(2 * k));
+                    let ls = _mm256_permute_pd::<0b0101>(lv);
+                    let prod = _mm256_fmaddsub_pd(lv, ur, _mm256_mul_pd(ls, ui));
+                    let tv = _mm256_loadu_pd(tp.add(2 * k));
+                    _mm256_storeu_pd(tp.add(2 * k), _mm256_sub_pd(tv, prod));
+                    k += 2;
+                }
+                if k < n {
+                    let lv = _mm_loadu_pd(lp.add(2 * k));
+                    let ls = _mm_permute_pd::<0b01>(lv);
+                    let prod = _mm_fmaddsub_pd(
+                        lv,
+                        _mm256_castpd256_pd128(ur),
+                        _mm_mul_pd(ls, _mm256_castpd256_pd128(ui)),
+                    );
+                    let tv = _mm_loadu_pd(tp.add(2 * k));
+                    _mm_storeu_pd(tp.add(2 * k), _mm_sub_pd(tv, prod));
+                }
+            }
+        }
+
+        /// As the default, with l (up to 8 entries: kl ≤ 8, an FE rotor has 7) held in
+        /// registers across the columns instead of reloaded for each.
+        #[inline(always)]
+        fn rank1_update(self, a: &mut [C], l: &[C], start: usize, step: usize, ncols: usize) {
+            let km = l.len();
+            if ncols == 0 || km == 0 {
+                return;
+            }
+            // every column's u and its km entries after it lie inside `a`: checked once here
+            // (the raw accesses below rely on it)
+            let last = start + (ncols - 1) * step + km;
+            if km > 8 || last >= a.len() {
+                for q in 0..ncols {
+                    let off = start + q * step;
+                    let u = a[off];
+                    if u != C::new(0.0, 0.0) {
+                        self.sub_scaled(&mut a[off + 1..=off + km], l, u);
+                    }
+                }
+                return;
+            }
+            // SAFETY: AVX2 and FMA are present (the token); l has km ≤ 8 entries, and
+            // start + q·step + km < a.len() for every q < ncols (checked above).
+            unsafe {
+                match km {
+                    1 => update_fixed::<0, true>(a, l, start, step, ncols),
+                    2 => update_fixed::<1, false>(a, l, start, step, ncols),
+                    3 => update_fixed::<1, true>(a, l, start, step, ncols),
+                    4 => update_fixed::<2, false>(a, l, start, step, ncols),
+                    5 => update_fixed::<2, true>(a, l, start, step, ncols),
+                    6 => update_fixed::<3, false>(a, l, start, step, ncols),
+                    7 => update_fixed::<3, true>(a, l, start, step, ncols),
+                    _ => update_fixed::<4, false>(a, l, start, step, ncols),
+                }
+            }
+        }
+    }
+
+    /// The rank-1 update for l of 2·`P` (+ 1 when `T`) entries kept in registers.
+    ///
+    /// # Safety
+    /// AVX2 and FMA must be available, l must have 2P + T entries and
+    /// start + (ncols − 1)·step + l.len() < a.len().
+    #[inline(always)]
+    unsafe fn update_fixed<const P: usize, const T: bool>(
+        a: &mut [C],
+        l: &[C],
+        start: usize,
+        step: usize,
+        ncols: usize,
+    ) {
+        let lp = l.as_ptr() as *const f64;
+        let ap = a.as_mut_ptr() as *mut f64;
+        let mut lv = [_mm256_setzero_pd(); P];
+        let mut ls = [_mm256_setzero_pd(); P];
+        for k in 0..P {
+            lv[k] = _mm256_loadu_pd(lp.add(4 * k));
+            ls[k] = _mm256_permute_pd::<0b0101>(lv[k]);
+        }
+        let (lt, lts) = if T {
+            let v = _mm_loadu_pd(lp.add(4 * P));
+            (v, _mm_permute_pd::<0b01>(v))
+        } else {
+            (_mm_setzero_pd(), _mm_setzero_pd())
+        };
+        for q in 0..ncols {
+            let off = start + q * step;
+            let u = *a.as_ptr().add(off);
+            if u == C::new(0.0, 0.0) {
+                continue;
+            }
+            let ur = _mm256_set1_pd(u.re);
+            let ui = _mm256_set1_pd(u.im);
+            let t = ap.add(2 * (off + 1));
+            for k in 0..P {
+                let prod = _mm256_fmaddsub_pd(lv[k], ur, _mm256_mul_pd(ls[k], ui));
+                _mm256_storeu_pd(t.add(4 * k), _mm256_sub_pd(_mm256_loadu_pd(t.add(4 * k)), prod));
+            }
+            if T {
+                let prod = _mm_fmaddsub_pd(
+                    lt,
+                    _mm256_castpd256_pd128(ur),
+                    _mm_mul_pd(lts, _mm256_castpd256_pd128(ui)),
+                );
+                _mm_storeu_pd(t.add(4 * P), _mm_sub_pd(_mm_loadu_pd(t.add(4 * P)), prod));
             }
         }
     }
@@ -401,6 +571,10 @@ mod tests {
             (30, 0, 2, 3),
             (25, 4, 0, 4),
             (1, 0, 0, 5),
+            (33, 8, 6, 6),
+            (35, 9, 9, 7),
+            (20, 1, 1, 8),
+            (21, 2, 11, 9),
         ] {
             let a = random_banded(n, kl, ku, seed);
             let b: Vec<C> = (0..n).map(|i| C::new(1.0 + i as f64, -0.5 * i as f64)).collect();
@@ -413,6 +587,34 @@ mod tests {
                     (x[i] - xd[(i, 0)]).norm() <= 1e-12 * scale,
                     "n {n} kl {kl} ku {ku} row {i}"
                 );
+            }
+        }
+    }
+
+    /// The factor and solve compiled with the vector kernels (AVX2 + FMA, where the CPU has
+    /// them) and the portable ones agree to rounding (they differ by the fused multiply-adds):
+    /// the LU factors to 1e-13 of the largest entry, for every band width the register kernel
+    /// specialises (kl = 1..8) and the fallback beyond (kl = 9, 12).
+    #[test]
+    fn vector_and_portable_kernels_agree() {
+        for kl in [1usize, 2, 3, 4, 5, 6, 7, 8, 9, 12] {
+            let a = random_banded(50, kl, 7, 30 + kl as u64);
+            let (_, mut fast) = loaded(&a);
+            let mut portable = fast.clone();
+            fast.factor().unwrap();
+            portable.factor_with(Portable).unwrap();
+            assert_eq!(fast.ipiv, portable.ipiv, "kl {kl}: same pivots");
+            let scale = portable.ab.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            for (x, y) in fast.ab.iter().zip(&portable.ab) {
+                assert!((x - y).norm() <= 1e-13 * scale, "kl {kl}: {x} vs {y}");
+            }
+            let b: Vec<C> = (0..50).map(|i| C::new(i as f64, 1.0)).collect();
+            let (mut x1, mut x2) = (b.clone(), b);
+            fast.solve_in_place(&mut x1);
+            portable.solve_range(Portable, &mut x2, 0, 0);
+            let xs = x2.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            for (u, v) in x1.iter().zip(&x2) {
+                assert!((u - v).norm() <= 1e-11 * xs, "kl {kl}: {u} vs {v}");
             }
         }
     }

@@ -98,8 +98,13 @@ def compressor_matrix_toml(path):
     sub = lambda a: a[np.ix_(lat, lat)]
     f = len(lat)
     fmt = lambda a: "[" + ", ".join("[" + ", ".join(repr(float(v)) for v in row) + "]" for row in a) + "]"
-    lines = ["[rotor]", f"mass = {fmt(sub(m))}", f"damping = {fmt(sub(c0))}", f"gyroscopic = {fmt(sub(g))}",
-             f"stiffness = {fmt(sub(k0))}"]
+    # matrices as non-zero entries (hydrorotor's entries form: 154 KB instead of 1.1 MB as rows)
+    def entries(a):
+        i, j = np.nonzero(a)
+        return (f"{{ rows = [{', '.join(map(str, i))}], cols = [{', '.join(map(str, j))}], "
+                f"values = [{', '.join(repr(float(v)) for v in a[i, j])}] }}")
+    lines = ["[rotor]", f"size = {f}", f"mass = {entries(sub(m))}", f"damping = {entries(sub(c0))}",
+             f"gyroscopic = {entries(sub(g))}", f"stiffness = {entries(sub(k0))}"]
     act = bearings[0].n
     jl = np.zeros((2, f))
     jl[0, 4 * act] = 1.0
@@ -120,7 +125,7 @@ def compressor_matrix_toml(path):
         t[4 * b.n + 1, 1] = 1.0
         ks = [b.K(w)[:2, :2].ravel() for w in freqs]
         cs = [b.C(w)[:2, :2].ravel() for w in freqs]
-        lines += ["[[rotor.speed_term]]", f'name = "{type(b).__name__} at node {b.n}"', f"map = {fmt(t)}",
+        lines += ["[[rotor.speed_term]]", f'name = "{type(b).__name__} at node {b.n}"', f"map = {entries(t)}",
                   f"speeds_hz = [{', '.join(repr(float(w / (2 * np.pi))) for w in freqs)}]",
                   f"stiffness_n_m = {fmt(ks)}", f"damping_ns_m = {fmt(cs)}"]
     with open(path, "w") as fh:
