@@ -277,7 +277,10 @@ fn banded_and_general_lu_agree() {
 #[test]
 fn sparse_critical_speeds_match_dense() {
     use hydrorotor::rotor::campbell::{campbell, campbell_sparse};
-    use hydrorotor::rotor::critical::{modes_near_crossing, refined_critical_speeds};
+    use hydrorotor::rotor::critical::{
+        modes_near_crossing, modes_near_crossing_from, refined_critical_speeds,
+        refined_critical_speeds_guided,
+    };
     let (spec, sp) = models(25);
     let dense = spec.assemble().unwrap();
     let speeds: Vec<f64> = (0..21).map(|i| 300.0 * i as f64 / 20.0).collect();
@@ -285,9 +288,12 @@ fn sparse_critical_speeds_match_dense() {
     let cs = campbell_sparse(&sp, &speeds, 8, &NoProgress).unwrap();
     let rd = refined_critical_speeds(&cd, &|s| modes_at(&dense, hydrorotor::units::Hz(s))).unwrap();
     let rs = refined_critical_speeds(&cs, &|s| modes_near_crossing(&sp, s, 12)).unwrap();
+    // the command line's evaluator: Newton from the tracked mode, Krylov where refused
+    let rn = refined_critical_speeds_guided(&cs, &|s, g| modes_near_crossing_from(&sp, s, 12, g)).unwrap();
     assert!(rd.len() >= 2, "only {} critical speeds in 0–300 Hz", rd.len());
     assert_eq!(rd.len(), rs.len());
-    for (a, b) in rd.iter().zip(&rs) {
+    assert_eq!(rd.len(), rn.len());
+    for (a, b) in rd.iter().zip(&rs).chain(rd.iter().zip(&rn)) {
         let rel = (a.speed_hz - b.speed_hz).abs() / a.speed_hz;
         assert!(
             rel < 1e-9,
@@ -297,5 +303,53 @@ fn sparse_critical_speeds_match_dense() {
         );
         assert_eq!(a.whirl, b.whirl);
         assert!((a.damping_ratio - b.damping_ratio).abs() < 1e-8 * a.damping_ratio.abs().max(1e-3));
+    }
+}
+
+/// Newton's method from the mode at a nearby speed (one grid step of a Campbell sweep) gives
+/// the Krylov path's mode there: eigenvalue to 1e-9 relative (the sparse/dense agreement of
+/// these tests), backward error ≤ 1e-14, same whirl; a guide whose shape belongs to another
+/// mode never comes back as a mode with that guide's shape unless it is an eigenpair.
+#[test]
+fn newton_continues_a_mode_to_a_nearby_speed() {
+    use hydrorotor::rotor::sparse_modal::mode_by_newton;
+    let (_, sp) = models(60);
+    let (w0, w1) = (600.0, 640.0);
+    let before = modes_sparse(&sp, RadPerS(w0), 8, ModeTarget::Lowest).unwrap();
+    let after = modes_sparse(&sp, RadPerS(w1), 8, ModeTarget::Lowest).unwrap();
+    let mut continued = 0;
+    for g in &before {
+        let Some(m) = mode_by_newton(&sp, RadPerS(w1), g).unwrap() else {
+            continue;
+        };
+        continued += 1;
+        let k = (0..after.len())
+            .max_by(|&a, &b| mac(&after[a].shape, &g.shape).total_cmp(&mac(&after[b].shape, &g.shape)))
+            .unwrap();
+        let rel = (m.eigenvalue() - after[k].eigenvalue()).norm() / after[k].eigenvalue().norm();
+        assert!(
+            rel < 1e-9,
+            "{} Hz vs Krylov {} Hz ({rel:e})",
+            m.freq_hz,
+            after[k].freq_hz
+        );
+        assert!(
+            m.residual <= 1e-14_f64.max(g.residual),
+            "backward error {:e}",
+            m.residual
+        );
+        assert_eq!(m.whirl, after[k].whirl);
+    }
+    assert!(continued >= 6, "Newton continued only {continued} of 8 modes");
+    // the eigenvalue of mode 1 with the shape of mode 5: whatever comes back is an eigenpair
+    // of the model at w1 with a shape like mode 5's, or nothing
+    let mut wrong = before[0].clone();
+    wrong.shape = before[4].shape.clone();
+    if let Some(m) = mode_by_newton(&sp, RadPerS(w1), &wrong).unwrap() {
+        assert!(m.residual <= 1e-14_f64.max(wrong.residual));
+        assert!(mac(&m.shape, &before[4].shape) >= 0.9);
+        assert!(after
+            .iter()
+            .any(|a| (a.eigenvalue() - m.eigenvalue()).norm() < 1e-8 * a.eigenvalue().norm()));
     }
 }

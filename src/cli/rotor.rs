@@ -399,8 +399,8 @@ fn campbell_cmd(a: CampbellArgs) -> anyhow::Result<()> {
         Loaded::Dense(m) => hydrorotor::rotor::critical::refined_critical_speeds(&c, &|s| {
             modes_at(m, hydrorotor::units::Hz(s))
         })?,
-        Loaded::Sparse(m) => hydrorotor::rotor::critical::refined_critical_speeds(&c, &|s| {
-            hydrorotor::rotor::critical::modes_near_crossing(m, s, n_eig)
+        Loaded::Sparse(m) => hydrorotor::rotor::critical::refined_critical_speeds_guided(&c, &|s, guide| {
+            hydrorotor::rotor::critical::modes_near_crossing_from(m, s, n_eig, guide)
         })?,
     };
     super::common::finish_verdict(

@@ -61,6 +61,17 @@ pub fn refined_critical_speeds(
     c: &Campbell,
     modes: &(dyn Fn(f64) -> Result<Vec<Mode>> + Sync),
 ) -> Result<Vec<RefinedCritical>> {
+    refined_critical_speeds_guided(c, &|s, _| modes(s))
+}
+
+/// As [`refined_critical_speeds`] with an eigen-analysis that is told which mode is wanted:
+/// `modes(speed_hz, guide)`, `guide` the tracked mode at the nearer grid speed (e.g.
+/// [`modes_near_crossing_from`]: Newton's method from the guide, a Krylov run only where
+/// Newton is refused).
+pub fn refined_critical_speeds_guided(
+    c: &Campbell,
+    modes: &(dyn Fn(f64, &Mode) -> Result<Vec<Mode>> + Sync),
+) -> Result<Vec<RefinedCritical>> {
     let grid: Vec<CriticalSpeed> = c.critical_speeds();
     // The crossings are independent: refined in parallel, reported in the grid's order.
     grid.into_par_iter().map(|g| refine_one(c, &g, modes)).collect()
@@ -70,7 +81,7 @@ pub fn refined_critical_speeds(
 fn refine_one(
     c: &Campbell,
     g: &CriticalSpeed,
-    modes: &(dyn Fn(f64) -> Result<Vec<Mode>> + Sync),
+    modes: &(dyn Fn(f64, &Mode) -> Result<Vec<Mode>> + Sync),
 ) -> Result<RefinedCritical> {
     {
         let tr = &c.tracks[g.mode - 1];
@@ -94,8 +105,8 @@ fn refine_one(
         }
         let mid = 0.5 * (lo + hi);
         let mode_at = |s: f64| -> Result<Mode> {
-            let shape = if s <= mid { &tr[k].shape } else { &tr[k + 1].shape };
-            Ok(follow(&modes(s)?, shape)?.clone())
+            let guide = if s <= mid { &tr[k] } else { &tr[k + 1] };
+            Ok(follow(&modes(s, guide)?, &guide.shape)?.clone())
         };
         let (speed, width) = refine_crossing(&|s| Ok(mode_at(s)?.freq_hz), lo, hi)?;
         let m = mode_at(speed)?;
@@ -189,6 +200,22 @@ pub fn modes_near_crossing(
     match modes_sparse(model, speed, REFINE_NEAREST_MODES, ModeTarget::NearHz(speed_hz)) {
         Ok(m) if !m.is_empty() => Ok(m),
         _ => modes_sparse(model, speed, n_lowest, ModeTarget::Lowest),
+    }
+}
+
+/// The mode continuing `guide` at `speed_hz` by Newton's method
+/// ([`super::sparse_modal::mode_by_newton`]: one banded LU per step), or where Newton is
+/// refused (no convergence, another branch) the modes of [`modes_near_crossing`]: the
+/// evaluator of [`refined_critical_speeds_guided`] on the sparse path.
+pub fn modes_near_crossing_from(
+    model: &super::sparse::SparseRotor,
+    speed_hz: f64,
+    n_lowest: usize,
+    guide: &Mode,
+) -> Result<Vec<Mode>> {
+    match super::sparse_modal::mode_by_newton(model, crate::units::Hz(speed_hz), guide) {
+        Ok(Some(m)) => Ok(vec![m]),
+        _ => modes_near_crossing(model, speed_hz, n_lowest),
     }
 }
 

@@ -157,8 +157,100 @@ pub fn modes_sparse(
             }
             return Ok(modes);
         }
-        n_wanted = grown_request(n_wanted, pairs.len(), modes.len(), n_modes);
+        n_wanted = match target {
+            ModeTarget::Lowest => grown_request(n_wanted, pairs.len(), modes.len(), n_modes),
+            // near a frequency the basis is small and overdamped eigenvalues cluster beside
+            // the shift (the compressor near 80 Hz: 5 modes among 10 and among 16): doubling
+            // reaches the count in one step more often than the proportional estimate
+            ModeTarget::NearHz(_) => 2 * n_wanted,
+        };
     }
+}
+
+/// Newton steps at most in [`mode_by_newton`] (from a guide one grid step away it needs 2–4).
+const NEWTON_MAX_STEPS: usize = 8;
+
+/// The last Newton step, relative to |λ|, at which [`mode_by_newton`] stops: the error after
+/// it is of the order of its square (quadratic convergence), so λ is as accurate as the
+/// eigenvalue's conditioning allows (the iterates of a nearly double pair wander at 1e-10).
+const NEWTON_STEP_RTOL: f64 = 1e-10;
+
+/// The mode continuing `guide` (a mode of the same model at a nearby speed) at spin `speed`,
+/// by Newton's method on the quadratic eigenproblem T(λ)φ = 0, T(λ) = Q(Ω) + λP(Ω) + λ²M
+/// (inverse iteration for nonlinear eigenproblems, Ruhe 1973): w = T(λ)⁻¹T′(λ)φ,
+/// λ ← λ − 1/(φᴴw), φ ← w/‖w‖, from the guide's λ and shape — one banded LU per step instead
+/// of a Krylov run. Converged when the last step was at most 1e-10|λ| and the pair's
+/// backward error (computed with the matrices, as every mode's) is at most max(the guide's,
+/// 1e-14): the standard the Krylov path is held to. `None` (use [`modes_sparse`] instead) when
+/// that is not reached in 8 steps, or the result is not an underdamped eigenvalue within 20 % of the
+/// guide's with a shape of MAC ≥ 0.9 with the guide's: a jump to another branch (the other
+/// whirl of a nearly double pair) is refused, not returned.
+pub fn mode_by_newton(
+    model: &SparseRotor,
+    speed: impl Into<crate::units::RadPerS>,
+    guide: &Mode,
+) -> Result<Option<Mode>> {
+    let speed_rad_s = speed.into().0;
+    let f = model.n_dof();
+    if !speed_rad_s.is_finite() || guide.shape.len() != f {
+        return Ok(None);
+    }
+    let norms = model.norms_at(speed_rad_s);
+    let solver = ZSolver::new(model)?;
+    let lam0 = guide.eigenvalue();
+    let nx = guide.shape.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+    if !(nx > 0.0 && nx.is_finite()) {
+        return Ok(None);
+    }
+    let mut lam = lam0;
+    let mut x: Vec<C> = guide.shape.iter().map(|c| c / nx).collect();
+    let zeros = vec![C::new(0.0, 0.0); f];
+    let mut w = vec![C::new(0.0, 0.0); f];
+    let target = guide.residual.max(1e-14);
+    let residual_of = |lam: C, x: &[C]| {
+        let z = model.dynamic_stiffness_values(lam, speed_rad_s);
+        backward_error(&model.apply_values(&z, x), x, lam, norms)
+    };
+    for _ in 0..NEWTON_MAX_STEPS {
+        let Ok(fz) = solver.factor(lam, speed_rad_s, "Newton step") else {
+            return Ok(None);
+        };
+        // w = T(λ)⁻¹ T′(λ) x, T′(λ) = P + 2λM
+        let shifted = model.shifted_damping_values(2.0 * lam, speed_rad_s);
+        model.apply_shift_invert_rhs(&shifted, &x, &zeros, &mut w);
+        w.iter_mut().for_each(|v| *v = -*v);
+        if !fz.solve_in_place(&mut w) {
+            return Ok(None);
+        }
+        let d: C = x.iter().zip(&w).map(|(a, b)| a.conj() * b).sum();
+        let nw = w.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+        if !(d.norm() > 0.0 && nw > 0.0 && nw.is_finite()) {
+            return Ok(None);
+        }
+        let step = 1.0 / d;
+        lam -= step;
+        x.iter_mut().zip(&w).for_each(|(a, b)| *a = b / nw);
+        if !(lam.re.is_finite() && lam.im.is_finite()) || (lam - lam0).norm() > 0.2 * lam0.norm() {
+            return Ok(None);
+        }
+        let residual = residual_of(lam, &x);
+        // both: a tiny backward error alone does not pin down a nearly double eigenvalue
+        // (seen: 3e-17 after one step while λ still moved by 3e-10 relative)
+        if residual <= target && step.norm() <= NEWTON_STEP_RTOL * lam.norm() {
+            if lam.im <= 0.0 || super::modal::mac(&x, &guide.shape) < 0.9 {
+                return Ok(None);
+            }
+            let probes = whirl_probes_of(&model.dof_names);
+            return Ok(Some(build_mode(
+                &probes,
+                &model.bearing_jacobian,
+                lam,
+                x,
+                residual,
+            )));
+        }
+    }
+    Ok(None)
 }
 
 /// The eigenpairs of largest |θ| of S = (A − σB)⁻¹B (module doc) with vectors of the field of
