@@ -198,7 +198,7 @@ impl BandLu {
     /// Factorise the stored matrix in place (partial pivoting by |re| + |im|, as LAPACK).
     /// `Err(j)`: the pivot of column j is exactly zero (the matrix is singular). On x86-64
     /// with AVX2 and FMA (detected at run time) the multiply-subtracts of the rank-1 updates run
-    /// two complex numbers per 256-bit register ([`avx2::SubScaled`]); elsewhere one at a time.
+    /// two complex numbers per 256-bit register (`vfmaddsub`); elsewhere one at a time.
     /// The two round differently (a fused multiply-add per product): agreement to rounding
     /// is tested, not bit equality.
     pub fn factor(&mut self) -> Result<(), usize> {

@@ -375,7 +375,7 @@ impl MatrixRotor {
 
     /// Build the [`SparseRotor`] straight from the entries (memory O(non-zeros), no f×f
     /// matrix), checked as [`SparseRotor::validate`] and
-    /// [`super::model::check_couplings`] do.
+    /// the dense model's coupling checks (J_L, speed tables) do.
     pub fn to_sparse_model(&self) -> Result<SparseRotor> {
         use super::sparse::{Part, Triplets};
         let f = self.dim()?;
