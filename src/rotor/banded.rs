@@ -164,35 +164,101 @@ impl BandPlan {
 /// A banded LU factorisation (P·A = L·U with L unit lower, kl subdiagonals, U with kl + ku
 /// superdiagonals); the storage is reused from one factorisation to the next.
 #[derive(Debug, Clone)]
-pub struct BandLu {
+pub struct BandLu<T = C> {
     n: usize,
     kl: usize,
     ku: usize,
-    ab: Vec<C>,
+    ab: Vec<T>,
     ipiv: Vec<usize>,
 }
 
-impl BandLu {
+/// The entries of a [`BandLu`]: complex (Z(s) at complex s) or real (Z(σ) at a real shift,
+/// half the storage and a quarter of the arithmetic). Each type chooses its kernels.
+pub trait BandScalar:
+    Copy
+    + PartialEq
+    + std::fmt::Debug
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Div<Output = Self>
+    + std::ops::SubAssign
+    + std::ops::MulAssign
+    + Send
+    + Sync
+    + 'static
+{
+    /// 0.
+    const ZERO: Self;
+    /// 1.
+    const ONE: Self;
+    /// |re| + |im| (the pivot measure of LAPACK).
+    fn cabs1(self) -> f64;
+    /// [`BandLu::factor`] with this type's kernels.
+    fn factor(lu: &mut BandLu<Self>) -> Result<(), usize>;
+    /// [`BandLu::solve_range_in_place`] with this type's kernels.
+    fn solve_range(lu: &BandLu<Self>, b: &mut [Self], b_from: usize, keep_from: usize);
+}
+
+impl BandScalar for C {
+    const ZERO: C = C::new(0.0, 0.0);
+    const ONE: C = C::new(1.0, 0.0);
+    fn cabs1(self) -> f64 {
+        self.re.abs() + self.im.abs()
+    }
+    fn factor(lu: &mut BandLu<C>) -> Result<(), usize> {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(k) = avx2::SubScaled::detect() {
+            // SAFETY: `detect` returned the token only because the CPU has AVX2 and FMA.
+            return unsafe { lu.factor_avx2(k) };
+        }
+        lu.factor_with(Portable)
+    }
+    fn solve_range(lu: &BandLu<C>, b: &mut [C], b_from: usize, keep_from: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(k) = avx2::SubScaled::detect() {
+            // SAFETY: `detect` returned the token only because the CPU has AVX2 and FMA.
+            return unsafe { lu.solve_range_avx2(k, b, b_from, keep_from) };
+        }
+        lu.solve_range(Portable, b, b_from, keep_from)
+    }
+}
+
+impl BandScalar for f64 {
+    const ZERO: f64 = 0.0;
+    const ONE: f64 = 1.0;
+    fn cabs1(self) -> f64 {
+        self.abs()
+    }
+    // real loops vectorise as they are: the portable kernels everywhere
+    fn factor(lu: &mut BandLu<f64>) -> Result<(), usize> {
+        lu.factor_with(Portable)
+    }
+    fn solve_range(lu: &BandLu<f64>, b: &mut [f64], b_from: usize, keep_from: usize) {
+        lu.solve_range(Portable, b, b_from, keep_from)
+    }
+}
+
+impl<T: BandScalar> BandLu<T> {
     /// Zeroed storage for matrices of the plan's shape.
-    pub fn new(plan: &BandPlan) -> BandLu {
+    pub fn new(plan: &BandPlan) -> BandLu<T> {
         BandLu {
             n: plan.n,
             kl: plan.kl,
             ku: plan.ku,
-            ab: vec![C::new(0.0, 0.0); plan.n * plan.ldab()],
+            ab: vec![T::ZERO; plan.n * plan.ldab()],
             ipiv: vec![0; plan.n],
         }
     }
 
     /// The band storage, to be filled (after [`BandLu::clear`]) with the matrix entries at
     /// [`BandPlan::slot`] positions; the fill rows must stay zero.
-    pub fn storage_mut(&mut self) -> &mut [C] {
+    pub fn storage_mut(&mut self) -> &mut [T] {
         &mut self.ab
     }
 
     /// Set every stored entry to zero.
     pub fn clear(&mut self) {
-        self.ab.iter_mut().for_each(|v| *v = C::new(0.0, 0.0));
+        self.ab.iter_mut().for_each(|v| *v = T::ZERO);
     }
 
     /// Factorise the stored matrix in place (partial pivoting by |re| + |im|, as LAPACK).
@@ -202,26 +268,15 @@ impl BandLu {
     /// The two round differently (a fused multiply-add per product): agreement to rounding
     /// is tested, not bit equality.
     pub fn factor(&mut self) -> Result<(), usize> {
-        #[cfg(target_arch = "x86_64")]
-        if let Some(k) = avx2::SubScaled::detect() {
-            // SAFETY: `detect` returned the token only because the CPU has AVX2 and FMA.
-            return unsafe { self.factor_avx2(k) };
-        }
-        self.factor_with(Portable)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn factor_avx2(&mut self, k: avx2::SubScaled) -> Result<(), usize> {
-        self.factor_with(k)
+        T::factor(self)
     }
 
     #[inline(always)]
-    fn factor_with(&mut self, kernel: impl SubScaled) -> Result<(), usize> {
+    fn factor_with(&mut self, kernel: impl SubScaled<T>) -> Result<(), usize> {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let ldab = 2 * kl + ku + 1;
         let kv = kl + ku;
-        let cabs1 = |c: C| c.re.abs() + c.im.abs();
+        let cabs1 = T::cabs1;
         let mut ju = 0usize;
         let mut first_zero = None;
         for j in 0..n {
@@ -252,7 +307,7 @@ impl BandLu {
             if km == 0 {
                 continue;
             }
-            let recip = C::new(1.0, 0.0) / self.ab[col];
+            let recip = T::ONE / self.ab[col];
             for v in &mut self.ab[col + 1..=col + km] {
                 *v *= recip;
             }
@@ -269,7 +324,7 @@ impl BandLu {
 
     /// Solve A x = b in place with the factorisation (b in the banded order); AVX2 + FMA
     /// code where the CPU has them, as [`BandLu::factor`].
-    pub fn solve_in_place(&self, b: &mut [C]) {
+    pub fn solve_in_place(&self, b: &mut [T]) {
         self.solve_range_in_place(b, 0, 0)
     }
 
@@ -278,23 +333,12 @@ impl BandLu {
     /// earlier row interchange swaps two zeros, an earlier elimination step adds zero) and the
     /// back substitution stops at `keep_from`, whose entries need only later ones. Entries of
     /// `b` before `keep_from` are left as partial sums, not solution values.
-    pub fn solve_range_in_place(&self, b: &mut [C], b_from: usize, keep_from: usize) {
-        #[cfg(target_arch = "x86_64")]
-        if let Some(k) = avx2::SubScaled::detect() {
-            // SAFETY: `detect` returned the token only because the CPU has AVX2 and FMA.
-            return unsafe { self.solve_range_avx2(k, b, b_from, keep_from) };
-        }
-        self.solve_range(Portable, b, b_from, keep_from)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn solve_range_avx2(&self, k: avx2::SubScaled, b: &mut [C], b_from: usize, keep_from: usize) {
-        self.solve_range(k, b, b_from, keep_from)
+    pub fn solve_range_in_place(&self, b: &mut [T], b_from: usize, keep_from: usize) {
+        T::solve_range(self, b, b_from, keep_from)
     }
 
     #[inline(always)]
-    fn solve_range(&self, kernel: impl SubScaled, b: &mut [C], b_from: usize, keep_from: usize) {
+    fn solve_range(&self, kernel: impl SubScaled<T>, b: &mut [T], b_from: usize, keep_from: usize) {
         let (n, kl, ku) = (self.n, self.kl, self.ku);
         let ldab = 2 * kl + ku + 1;
         let kv = kl + ku;
@@ -323,32 +367,45 @@ impl BandLu {
     }
 }
 
+#[cfg(target_arch = "x86_64")]
+impl BandLu<C> {
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn factor_avx2(&mut self, k: avx2::SubScaled) -> Result<(), usize> {
+        self.factor_with(k)
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn solve_range_avx2(&self, k: avx2::SubScaled, b: &mut [C], b_from: usize, keep_from: usize) {
+        self.solve_range(k, b, b_from, keep_from)
+    }
+}
+
 /// The inner loops of the banded factor and solve.
-trait SubScaled: Copy {
+trait SubScaled<T: BandScalar>: Copy {
     /// t ← t − l·u over equally long slices.
-    fn sub_scaled(self, t: &mut [C], l: &[C], u: C);
+    fn sub_scaled(self, t: &mut [T], l: &[T], u: T);
 
     /// The factor's rank-1 update: for q < `ncols`, with u = a[start + q·step] (skipped when
     /// zero), a[start + q·step + 1 ..= start + q·step + l.len()] −= l·u.
     #[inline(always)]
-    fn rank1_update(self, a: &mut [C], l: &[C], start: usize, step: usize, ncols: usize) {
+    fn rank1_update(self, a: &mut [T], l: &[T], start: usize, step: usize, ncols: usize) {
         for q in 0..ncols {
             let off = start + q * step;
             let u = a[off];
-            if u != C::new(0.0, 0.0) {
+            if u != T::ZERO {
                 self.sub_scaled(&mut a[off + 1..=off + l.len()], l, u);
             }
         }
     }
 }
 
-/// One complex number at a time (any CPU).
+/// One number at a time (any CPU).
 #[derive(Clone, Copy)]
 struct Portable;
 
-impl SubScaled for Portable {
+impl<T: BandScalar> SubScaled<T> for Portable {
     #[inline(always)]
-    fn sub_scaled(self, t: &mut [C], l: &[C], u: C) {
+    fn sub_scaled(self, t: &mut [T], l: &[T], u: T) {
         for (t, &lp) in t.iter_mut().zip(l) {
             *t -= lp * u;
         }
@@ -374,7 +431,7 @@ mod avx2 {
         }
     }
 
-    impl super::SubScaled for SubScaled {
+    impl super::SubScaled<C> for SubScaled {
         #[inline(always)]
         fn sub_scaled(self, t: &mut [C], l: &[C], u: C) {
             let n = t.len().min(l.len());
@@ -616,6 +673,41 @@ mod tests {
             for (u, v) in x1.iter().zip(&x2) {
                 assert!((u - v).norm() <= 1e-11 * xs, "kl {kl}: {u} vs {v}");
             }
+        }
+    }
+
+    /// The real factor (Z(σ) at a real shift) solves like faer's dense real LU, to 1e-12
+    /// relative, pivoting included (random entries, kl ≠ ku).
+    #[test]
+    fn real_banded_solve_matches_dense() {
+        let (n, kl, ku) = (45, 7, 5);
+        let mut rng = crate::rng::Xoshiro256::seed_from_u64(17);
+        let a = Mat::<f64>::from_fn(n, n, |i, j| {
+            if i <= j + kl && j <= i + ku {
+                rng.normal()
+            } else {
+                0.0
+            }
+        });
+        let ac = Mat::<C>::from_fn(n, n, |i, j| C::new(a[(i, j)], 0.0));
+        let (cp, ri) = csc(&ac);
+        let plan = BandPlan::new(&cp, &ri).expect("banded");
+        assert!(plan.new_of.is_none());
+        let mut lu = BandLu::<f64>::new(&plan);
+        for j in 0..n {
+            for &i in &ri[cp[j]..cp[j + 1]] {
+                let slot = plan.slot(i, j);
+                lu.storage_mut()[slot] = a[(i, j)];
+            }
+        }
+        lu.factor().unwrap();
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).cos()).collect();
+        let mut x = b.clone();
+        lu.solve_in_place(&mut x);
+        let xd = a.partial_piv_lu().solve(Mat::from_fn(n, 1, |i, _| b[i]));
+        let scale = xd.norm_max();
+        for i in 0..n {
+            assert!((x[i] - xd[(i, 0)]).abs() <= 1e-12 * scale, "row {i}");
         }
     }
 

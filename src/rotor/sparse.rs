@@ -383,6 +383,22 @@ impl SparseRotor {
         self.add_speed_terms(s, speed_rad_s, |p, v| out[slots[p]] += v);
     }
 
+    /// As [`SparseRotor::dynamic_stiffness_scatter`] at a real s = `sigma` (Z(σ) is real).
+    pub fn dynamic_stiffness_scatter_real(
+        &self,
+        sigma: f64,
+        speed_rad_s: f64,
+        slots: &[usize],
+        out: &mut [f64],
+    ) {
+        let s2 = sigma * sigma;
+        for (p, &q) in slots.iter().enumerate() {
+            let pv = self.damping[p] + speed_rad_s * self.gyroscopic[p];
+            out[q] += self.stiffness[p] + sigma * pv + s2 * self.mass[p];
+        }
+        self.speed_term_entries(speed_rad_s, |p, k, c| out[slots[p]] += k + sigma * c);
+    }
+
     /// The speed terms T·(K_b(Ω) + s·C_b(Ω))·Tᵀ, entry by entry: `add(pattern position, value)`.
     fn add_speed_terms(&self, s: Complex64, speed_rad_s: f64, mut add: impl FnMut(usize, Complex64)) {
         self.speed_term_entries(speed_rad_s, |p, k, c| add(p, k + s * c));
@@ -669,6 +685,60 @@ impl<'a> ZSolver<'a> {
             }
         }
         Ok(())
+    }
+}
+
+/// Z(σ) at a real shift σ factorised in real arithmetic (banded pattern only): half the
+/// storage and a quarter of the arithmetic of the complex factor, for the real Krylov
+/// iteration of the lowest modes.
+pub struct RealZFactor<'s> {
+    lu: BandLu<f64>,
+    plan: &'s BandPlan,
+}
+
+impl<'a> ZSolver<'a> {
+    /// Z(`sigma`) factorised in real arithmetic where the pattern is banded (`None`: the
+    /// general sparse path, which only has the complex factor).
+    pub fn factor_real(&self, sigma: f64, speed_rad_s: f64, what: &str) -> Option<Result<RealZFactor<'_>>> {
+        let ZKind::Band { plan, slots } = &self.kind else {
+            return None;
+        };
+        let mut lu = BandLu::<f64>::new(plan);
+        self.model
+            .dynamic_stiffness_scatter_real(sigma, speed_rad_s, slots, lu.storage_mut());
+        Some(
+            lu.factor()
+                .map_err(|j| {
+                    Self::singular(
+                        what,
+                        Complex64::new(sigma, 0.0),
+                        speed_rad_s,
+                        format!("zero pivot in banded column {j}"),
+                    )
+                })
+                .map(|()| RealZFactor { lu, plan }),
+        )
+    }
+}
+
+impl RealZFactor<'_> {
+    /// Solve Z x = b in place (real); `false` if the result is not finite.
+    pub fn solve_in_place(&self, b: &mut [f64], scratch: &mut Vec<f64>) -> bool {
+        match &self.plan.new_of {
+            None => self.lu.solve_in_place(b),
+            Some(p) => {
+                scratch.clear();
+                scratch.resize(b.len(), 0.0);
+                for (i, &bi) in b.iter().enumerate() {
+                    scratch[p[i]] = bi;
+                }
+                self.lu.solve_in_place(scratch);
+                for (i, bi) in b.iter_mut().enumerate() {
+                    *bi = scratch[p[i]];
+                }
+            }
+        }
+        b.iter().all(|v| v.is_finite())
     }
 }
 

@@ -103,6 +103,11 @@ pub fn modes_sparse(
         factor = solver.factor(sigma, speed_rad_s, "sparse modal analysis");
     }
     let factor = factor?;
+    let real_factor = if sigma.im == 0.0 {
+        solver.factor_real(sigma.re, speed_rad_s, "sparse modal analysis")
+    } else {
+        None
+    };
     let probes = whirl_probes_of(&model.dof_names);
     let mut n_wanted = wanted_eigenvalues(n_modes, target);
     loop {
@@ -112,10 +117,20 @@ pub fn modes_sparse(
             opts.n_wanted = opts.basis - 1;
         }
         let pairs = if sigma.im == 0.0 {
-            // a real shift: real operator, real Krylov vectors
+            // a real shift: real operator, real Krylov vectors, a real factor where banded
             let mut scratch = Vec::with_capacity(f);
-            let mut solve = |y: &mut [f64]| factor.solve_real_in_place(y, &mut scratch);
-            match shift_invert_pairs(model, sigma.re, speed_rad_s, &mut solve, &opts) {
+            let mut cscratch = Vec::with_capacity(f);
+            let real_run = match &real_factor {
+                Some(Ok(rf)) => {
+                    let mut solve = |y: &mut [f64]| rf.solve_in_place(y, &mut scratch);
+                    shift_invert_pairs(model, sigma.re, speed_rad_s, &mut solve, &opts)
+                }
+                _ => {
+                    let mut solve = |y: &mut [f64]| factor.solve_real_in_place(y, &mut cscratch);
+                    shift_invert_pairs(model, sigma.re, speed_rad_s, &mut solve, &opts)
+                }
+            };
+            match real_run {
                 Ok(p) => p,
                 // a nearly double eigenvalue that does not settle in real arithmetic (or any
                 // other failure): the complex iteration, which keeps converged Schur blocks
