@@ -82,7 +82,8 @@ pub struct ModalForm {
     pub(super) groups: Vec<(usize, usize)>,
 }
 
-/// What [`ModalForm::eval`] says about one point.
+/// What [`ModalForm::eval`] says about one point (or, by [`ModalScratch::input_bounds`],
+/// about one input column of it).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModalBounds {
     /// Right-hand-side backward-error bound, max over inputs of ρ_j / ‖b_j‖₂.
@@ -92,33 +93,73 @@ pub struct ModalBounds {
     pub forward: f64,
 }
 
-/// Scratch of [`ModalForm::eval`], reused across points.
+impl ModalBounds {
+    /// Whether these bounds pass the modal checks: backward ≤ [`MODAL_BACKWARD_ERROR_TOL`] and
+    /// forward ≤ `forward_tol` (normally [`MODAL_FORWARD_ERROR_TOL`]).
+    pub fn accepted(&self, forward_tol: f64) -> bool {
+        self.forward <= forward_tol && self.backward <= MODAL_BACKWARD_ERROR_TOL
+    }
+}
+
+/// `|re + i·im|` as `√(re² + im²)` where the sum of squares is far from overflow and from the
+/// subnormal range (there it is within 2 ulp, as `hypot`, and an underflowed square is below
+/// 1e-290 of the sum, so it changes nothing), else by `hypot`: the moduli of the κ₁(V) norm and
+/// of the rescue's componentwise backward error without a library call per entry.
+#[inline(always)]
+pub(super) fn modulus(re: f64, im: f64) -> f64 {
+    let q = re * re + im * im;
+    if q > 1e-290 && q < 1e290 {
+        q.sqrt()
+    } else {
+        re.hypot(im)
+    }
+}
+
+/// Scratch of [`ModalForm::eval`], reused across points; after a call it also holds the
+/// bounds of each input column ([`ModalScratch::input_bounds`]).
 #[derive(Debug, Clone, Default)]
 pub struct ModalScratch {
-    rho: Vec<f64>,
-    sum_abs: Vec<f64>,
     wr: Vec<f64>,
     wi: Vec<f64>,
     r: Vec<f64>,
+    /// Per input j of the last point: (backward, forward) bounds of column j.
+    cols: Vec<ModalBounds>,
+}
+
+impl ModalScratch {
+    /// The bounds of input column `j` of the point last passed to [`ModalForm::eval`]: the
+    /// backward bound ρ_j/‖b_j‖₂ of that right-hand side and the largest forward estimate over
+    /// the entries (k, j). Each input is its own solve `(sI − A) x_j = b_j`, so a column whose
+    /// bounds pass is as trustworthy as a point whose columns all pass; the point's
+    /// [`ModalBounds`] are the maxima over its columns.
+    pub fn input_bounds(&self, j: usize) -> ModalBounds {
+        self.cols[j]
+    }
 }
 
 /// `(Σ a_i w_i − b_i v_i, Σ a_i v_i + b_i w_i, Σ c_i r_i)`: the real and imaginary parts of
 /// `Σ (a + ib)_i (w + iv)_i` and a real dot product, in four interleaved partial sums each (so
 /// that the compiler keeps them in vector registers).
+#[inline(always)]
 fn dot3(a: &[f64], b: &[f64], c: &[f64], w: &[f64], v: &[f64], r: &[f64]) -> (f64, f64, f64) {
     const L: usize = 4;
     let n = a.len();
+    let (b, c, w, v, r) = (&b[..n], &c[..n], &w[..n], &v[..n], &r[..n]);
     let (mut sr, mut si, mut sc) = ([0.0; L], [0.0; L], [0.0; L]);
     let full = n / L * L;
-    let mut i = 0;
-    while i < full {
+    for (((((a4, b4), c4), w4), v4), r4) in a[..full]
+        .chunks_exact(L)
+        .zip(b[..full].chunks_exact(L))
+        .zip(c[..full].chunks_exact(L))
+        .zip(w[..full].chunks_exact(L))
+        .zip(v[..full].chunks_exact(L))
+        .zip(r[..full].chunks_exact(L))
+    {
         for l in 0..L {
-            let k = i + l;
-            sr[l] += a[k] * w[k] - b[k] * v[k];
-            si[l] += a[k] * v[k] + b[k] * w[k];
-            sc[l] += c[k] * r[k];
+            sr[l] += a4[l] * w4[l] - b4[l] * v4[l];
+            si[l] += a4[l] * v4[l] + b4[l] * w4[l];
+            sc[l] += c4[l] * r4[l];
         }
-        i += L;
     }
     for k in full..n {
         sr[0] += a[k] * w[k] - b[k] * v[k];
@@ -127,6 +168,25 @@ fn dot3(a: &[f64], b: &[f64], c: &[f64], w: &[f64], v: &[f64], r: &[f64]) -> (f6
     }
     let red = |x: [f64; L]| (x[0] + x[1]) + (x[2] + x[3]);
     (red(sr), red(si), red(sc))
+}
+
+/// `Σ a_i r_i` in four interleaved partial sums.
+#[inline(always)]
+fn dot1(a: &[f64], r: &[f64]) -> f64 {
+    const L: usize = 4;
+    let n = a.len();
+    let r = &r[..n];
+    let mut acc = [0.0; L];
+    let full = n / L * L;
+    for (a4, r4) in a[..full].chunks_exact(L).zip(r[..full].chunks_exact(L)) {
+        for l in 0..L {
+            acc[l] += a4[l] * r4[l];
+        }
+    }
+    for k in full..n {
+        acc[0] += a[k] * r[k];
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
 impl ModalForm {
@@ -249,7 +309,7 @@ impl ModalForm {
                 u.iter().map(|x| x.abs()).sum::<f64>()
             } else {
                 let wv = vr.col_as_slice(j + 1);
-                u.iter().zip(wv).map(|(a, b)| a.hypot(*b)).sum::<f64>()
+                u.iter().zip(wv).map(|(a, b)| modulus(*a, *b)).sum::<f64>()
             };
             norm_v = norm_v.max(s);
         }
@@ -299,32 +359,69 @@ impl ModalForm {
         })
     }
 
-    /// G(s) into `out` (p×m row-major) with the point's error bounds. The sums run entry by entry
-    /// over the modes with the products `c̃_ki b̃_ij` formed once (another association of the
-    /// same terms as `c̃_ki (b̃_ij w_i)`, with the same rounding estimate).
+    /// G(s) into `out` (p×m row-major) with the point's error bounds; the bounds of each input
+    /// column are left in `scratch` ([`ModalScratch::input_bounds`]). The sums run entry by
+    /// entry over the modes with the products `c̃_ki b̃_ij` formed once (another association of
+    /// the same terms as `c̃_ki (b̃_ij w_i)`, with the same rounding estimate). On x86-64 with
+    /// AVX2 and FMA (detected at run time) the same code is compiled for those instructions:
+    /// the same operations in the same order (no contraction to FMA), four lanes wide.
     pub fn eval(&self, s: C64, out: &mut [C64], scratch: &mut ModalScratch) -> ModalBounds {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports the features the function is compiled for (checked above).
+            return unsafe { self.eval_avx2(s, out, scratch) };
+        }
+        self.eval_portable(s, out, scratch)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn eval_avx2(&self, s: C64, out: &mut [C64], scratch: &mut ModalScratch) -> ModalBounds {
+        self.eval_portable(s, out, scratch)
+    }
+
+    #[inline(always)]
+    fn eval_portable(&self, s: C64, out: &mut [C64], scratch: &mut ModalScratch) -> ModalBounds {
         let (n, m, p) = (self.n, self.m, self.p);
-        let ModalScratch {
-            rho,
-            sum_abs,
-            wr,
-            wi,
-            r,
-        } = scratch;
+        let ModalScratch { wr, wi, r, cols } = scratch;
         // Per mode: w = 1/(s − λ_i) and r = |w| (exact modulus, one square root per mode).
         wr.resize(n, 0.0);
         wi.resize(n, 0.0);
         r.resize(n, 0.0);
-        for i in 0..n {
-            let (dr, di) = (s.re - self.lam_re[i], s.im - self.lam_im[i]);
+        for ((((wr, wi), r), &lr), &li) in wr
+            .iter_mut()
+            .zip(wi.iter_mut())
+            .zip(r.iter_mut())
+            .zip(&self.lam_re)
+            .zip(&self.lam_im)
+        {
+            let (dr, di) = (s.re - lr, s.im - li);
             let inv2 = 1.0 / (dr * dr + di * di);
-            wr[i] = dr * inv2;
-            wi[i] = -di * inv2;
-            r[i] = inv2.sqrt();
+            *wr = dr * inv2;
+            *wi = -di * inv2;
+            *r = inv2.sqrt();
         }
-        // Entry (k, j): g = d + Σ_i (c̃_ki b̃_ij) w_i and Σ_i |c̃_ki||b̃_ij| r_i; input j:
-        // ρ_j = β_j + Σ_i e_i |b̃_ij| r_i. Dot products over contiguous arrays.
-        sum_abs.clear();
+        // Input j: ρ_j = β_j + Σ_i e_i |b̃_ij| r_i, backward bound ρ_j / ‖b_j‖₂.
+        cols.clear();
+        for j in 0..m {
+            let rho = self.beta[j] + dot1(&self.eb[j * n..(j + 1) * n], r);
+            let backward = if self.bnorm[j] > 0.0 {
+                rho / self.bnorm[j]
+            } else {
+                0.0
+            };
+            cols.push(ModalBounds {
+                backward: if backward.is_finite() {
+                    backward
+                } else {
+                    f64::INFINITY
+                },
+                forward: 0.0,
+            });
+        }
+        // Entry (k, j): g = d + Σ_i (c̃_ki b̃_ij) w_i and Σ_i |c̃_ki||b̃_ij| r_i. Dot products over
+        // contiguous arrays.
+        let gamma = (n as f64).sqrt() * f64::EPSILON;
         for e in 0..p * m {
             let span = e * n..(e + 1) * n;
             let (gr, gi, sa) = dot3(
@@ -335,40 +432,34 @@ impl ModalForm {
                 wi,
                 r,
             );
-            out[e] = C64::new(self.d[e] + gr, gi);
-            sum_abs.push(sa);
+            let g = C64::new(self.d[e] + gr, gi);
+            out[e] = g;
+            let col = &mut cols[e % m];
+            let forward = if !(g.re.is_finite() && g.im.is_finite()) {
+                col.backward = f64::INFINITY;
+                f64::INFINITY
+            } else if sa > 0.0 {
+                let f = gamma * sa / g.norm();
+                if f.is_finite() {
+                    f
+                } else {
+                    f64::INFINITY
+                }
+            } else {
+                0.0
+            };
+            col.forward = col.forward.max(forward);
         }
-        rho.clear();
-        for j in 0..m {
-            let eb = &self.eb[j * n..(j + 1) * n];
-            rho.push(self.beta[j] + eb.iter().zip(r.iter()).map(|(a, b)| a * b).sum::<f64>());
-        }
-        let mut backward: f64 = 0.0;
-        for j in 0..m {
-            if self.bnorm[j] > 0.0 {
-                backward = backward.max(rho[j] / self.bnorm[j]);
-            }
-        }
-        let gamma = (n as f64).sqrt() * f64::EPSILON;
-        let mut forward: f64 = 0.0;
-        for (t, g) in sum_abs.iter().zip(out.iter()) {
-            if *t > 0.0 {
-                forward = forward.max(gamma * t / g.norm());
-            }
+        let mut point = ModalBounds {
+            backward: 0.0,
+            forward: 0.0,
+        };
+        for c in cols.iter() {
+            point.backward = point.backward.max(c.backward);
+            point.forward = point.forward.max(c.forward);
         }
         if out.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
-            ModalBounds {
-                backward: if backward.is_finite() {
-                    backward
-                } else {
-                    f64::INFINITY
-                },
-                forward: if forward.is_finite() {
-                    forward
-                } else {
-                    f64::INFINITY
-                },
-            }
+            point
         } else {
             ModalBounds {
                 backward: f64::INFINITY,
