@@ -20,17 +20,15 @@
 //! cancellation in the modal sum) exceeds [`super::modal_response::MODAL_FORWARD_ERROR_TOL`]
 //! is re-solved in the state coordinates ([`super::modal_refine`]: `x = V y`, iterative
 //! refinement against sI − A itself, accepted on a measured componentwise backward error
-//! ≤ √(n+2)·ε and counted in [`FreqResponse::rescued_points`]; the failing points of a chunk
-//! together), and only where that does not converge on the Hessenberg path (then, if need be,
-//! densely). Both forms are built lazily, on first use: on the issue-12 systems the Hessenberg
+//! ≤ √(n+2)·ε and counted in [`FreqResponse::rescued_points`]; only the inputs of a point that
+//! fail their own modal bounds, the failing ones of a chunk together), and only where that does
+//! not converge on the Hessenberg path (then, if need be, densely). Both forms are built lazily, on first use: on the issue-12 systems the Hessenberg
 //! form is no longer needed at all.
 
 use super::balance::balance_in_place;
 use super::hessenberg::hessenberg;
 use super::modal_refine::{rescue, StateSystem};
-use super::modal_response::{
-    ModalForm, ModalScratch, MODAL_BACKWARD_ERROR_TOL, MODAL_FORWARD_ERROR_TOL, MODAL_MAX_COND,
-};
+use super::modal_response::{ModalForm, ModalScratch, MODAL_FORWARD_ERROR_TOL, MODAL_MAX_COND};
 use super::state_space::StateSpace;
 use crate::error::{Error, Result};
 use faer::Mat;
@@ -93,7 +91,8 @@ pub struct FreqResponse {
     /// Number of points accepted on the modal path by its checks.
     pub modal_points: usize,
     /// Number of points that failed the modal checks and were accepted in the state
-    /// coordinates instead (measured backward error, [`super::modal_refine`]); the rest of the
+    /// coordinates instead (measured backward error, [`super::modal_refine`]: the inputs that
+    /// failed re-solved there, the others with their checked modal values); the rest of the
     /// points are Hessenberg or dense ones.
     pub rescued_points: usize,
     /// Largest backward error of the accepted fast-path solutions (measured on the Hessenberg
@@ -402,31 +401,44 @@ impl FreqResponseEvaluator {
             let mut gm = vec![Complex64::new(0.0, 0.0); pm];
             let mut out = vec![Complex64::new(0.0, 0.0); fs.len() * pm];
             let mut c = ChunkOut::default();
-            // Points (index in fs) that failed the modal checks: rescued together in the state
-            // coordinates (super::modal_refine), the rest on the Hessenberg path.
-            let mut failed = Vec::new();
+            // Points (index in fs) that failed the modal checks, with their failing input
+            // columns (a range of `cols`) and the largest backward bound of the columns that
+            // passed: the failing columns of the chunk are rescued together in the state
+            // coordinates (super::modal_refine), the points where that fails go to the
+            // Hessenberg path.
+            let mut failed: Vec<(usize, std::ops::Range<usize>, f64)> = Vec::new();
+            let mut cols: Vec<(Complex64, usize)> = Vec::new();
             for (k, &f) in fs.iter().enumerate() {
                 let s = Complex64::new(0.0, 2.0 * std::f64::consts::PI * f);
                 if let Some(mf) = modal {
                     let bound = mf.eval(s, &mut gm, &mut scratch);
-                    if bound.forward <= self.modal_tol && bound.backward <= MODAL_BACKWARD_ERROR_TOL {
+                    if bound.accepted(self.modal_tol) {
                         c.max_berr = c.max_berr.max(bound.backward);
                         c.modal_points += 1;
                         out[k * pm..(k + 1) * pm].copy_from_slice(&gm);
                         continue;
                     }
                     if self.tol > 0.0 {
-                        failed.push(k);
+                        // Each input is its own solve: the columns that pass keep their modal
+                        // values, only the others are rescued.
+                        out[k * pm..(k + 1) * pm].copy_from_slice(&gm);
+                        let first = cols.len();
+                        let mut passed_berr: f64 = 0.0;
+                        for j in 0..self.m {
+                            let b = scratch.input_bounds(j);
+                            if b.accepted(self.modal_tol) {
+                                passed_berr = passed_berr.max(b.backward);
+                            } else {
+                                cols.push((s, j));
+                            }
+                        }
+                        failed.push((k, first..cols.len(), passed_berr));
                         continue;
                     }
                 }
                 self.eval_slow(s, &mut out[k * pm..(k + 1) * pm], &mut work, &mut c)?;
             }
             if let (Some(mf), false) = (modal, failed.is_empty()) {
-                let ss: Vec<Complex64> = failed
-                    .iter()
-                    .map(|&k| Complex64::new(0.0, 2.0 * std::f64::consts::PI * fs[k]))
-                    .collect();
                 let sys = StateSystem {
                     a: self.a_bal.as_ref(),
                     b: self.b_bal.as_ref(),
@@ -435,15 +447,23 @@ impl FreqResponseEvaluator {
                     row_abs: &self.row_abs,
                     tol: self.tol,
                 };
-                for ((&k, &s), r) in failed.iter().zip(&ss).zip(rescue(mf, &sys, &ss)) {
+                let rescued = rescue(mf, &sys, &cols);
+                for (k, range, passed_berr) in failed {
                     let dst = &mut out[k * pm..(k + 1) * pm];
-                    match r {
-                        Some(r) => {
-                            c.max_berr = c.max_berr.max(r.backward);
-                            c.rescued_points += 1;
-                            dst.copy_from_slice(&r.g);
+                    let got = &rescued[range.clone()];
+                    if !range.is_empty() && got.iter().all(Option::is_some) {
+                        let mut berr = passed_berr;
+                        for (&(_, j), r) in cols[range].iter().zip(got.iter().flatten()) {
+                            berr = berr.max(r.backward);
+                            for (i, &g) in r.g.iter().enumerate() {
+                                dst[i * self.m + j] = g;
+                            }
                         }
-                        None => self.eval_slow(s, dst, &mut work, &mut c)?,
+                        c.max_berr = c.max_berr.max(berr);
+                        c.rescued_points += 1;
+                    } else {
+                        let s = Complex64::new(0.0, 2.0 * std::f64::consts::PI * fs[k]);
+                        self.eval_slow(s, dst, &mut work, &mut c)?;
                     }
                 }
             }
@@ -710,6 +730,7 @@ pub const PHASE_PATH_MAX: usize = 4_000_000;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lti::modal_response::ModalBounds;
 
     fn random_system(n: usize, m: usize, p: usize, seed: u64) -> StateSpace {
         let mut rng = crate::rng::Xoshiro256::seed_from_u64(seed);
@@ -868,7 +889,7 @@ mod tests {
                     &mut g,
                     &mut scratch,
                 );
-                !(b.forward <= MODAL_FORWARD_ERROR_TOL && b.backward <= MODAL_BACKWARD_ERROR_TOL)
+                !b.accepted(MODAL_FORWARD_ERROR_TOL)
             })
             .collect()
     }
@@ -923,6 +944,55 @@ mod tests {
         assert_eq!(strict.rescued_points, 0);
         assert_eq!(strict.modal_points, auto.modal_points);
         assert_eq!(strict.fallbacks, failed.len());
+    }
+
+    #[test]
+    fn only_the_failing_input_columns_are_rescued() {
+        // Each input of a point is its own solve (sI − A) x_j = b_j with its own modal bounds
+        // (ModalScratch::input_bounds, whose maxima are the point's bounds). On the n = 200
+        // issue-12 system some failing points fail in one input only: there the passing column
+        // keeps its modal value bit for bit, the failing one is re-solved in the state
+        // coordinates, and both agree with a dense LU to 1e-10.
+        let sys = issue_system(200, 1);
+        let freqs: Vec<f64> = (0..1000)
+            .map(|k| 10f64.powf(4.0 * k as f64 / 999.0) / (2.0 * std::f64::consts::PI))
+            .collect();
+        let ev = FreqResponseEvaluator::new(&sys);
+        let mf = ev.modal_form().unwrap();
+        let auto = ev.eval_hz(&freqs).unwrap();
+        let (p, m) = (ev.p, ev.m);
+        let mut scratch = ModalScratch::default();
+        let mut g = vec![Complex64::new(0.0, 0.0); p * m];
+        let mut mixed = Vec::new();
+        for (k, &f) in freqs.iter().enumerate() {
+            let b = mf.eval(
+                Complex64::new(0.0, 2.0 * std::f64::consts::PI * f),
+                &mut g,
+                &mut scratch,
+            );
+            let cols: Vec<ModalBounds> = (0..m).map(|j| scratch.input_bounds(j)).collect();
+            assert_eq!(b.backward, cols.iter().map(|c| c.backward).fold(0.0, f64::max));
+            assert_eq!(b.forward, cols.iter().map(|c| c.forward).fold(0.0, f64::max));
+            let pass: Vec<bool> = cols.iter().map(|c| c.accepted(MODAL_FORWARD_ERROR_TOL)).collect();
+            if pass.iter().all(|&x| x) || !pass.iter().any(|&x| x) {
+                continue;
+            }
+            mixed.push(k);
+            for j in 0..m {
+                for i in 0..p {
+                    let (got, modal) = (auto.get(k, i, j), g[i * m + j]);
+                    if pass[j] {
+                        assert_eq!(got, modal, "f = {f}: a passing column keeps its modal value");
+                    } else {
+                        assert_ne!(got, modal, "f = {f}: a failing column is re-solved");
+                    }
+                }
+            }
+        }
+        eprintln!("{} points fail in some inputs only", mixed.len());
+        assert!(!mixed.is_empty(), "the case exercises a partly failing point");
+        let rel = max_rel_vs_dense(&sys, &auto, &mixed);
+        assert!(rel <= 1e-10, "mixed points vs dense: {rel:e}");
     }
 
     /// `k` first-order lags in series, poles −1 … −k: G(s) = Π 1/(s + j), states x_j' = −j x_j +

@@ -4,8 +4,13 @@
 //! A modal point fails ([`super::modal_response`]) where its backward-error bound is too loose
 //! or the modal sum `Σ_i c̃_ki y_ij` cancels (near a near-zero of one entry: on the issue-12
 //! system, n = 400, the terms reach 10⁴ times the sum at 38 of 1000 points). That cancellation
-//! belongs to the modal basis, not to the problem, so for the failing points of a chunk,
-//! together (real matrix products with many columns):
+//! belongs to the modal basis, not to the problem, so for the failing columns of a chunk,
+//! together (real matrix products with many columns). A column is one input j of one point s,
+//! the solve `(sI − A) x = b_j`: each input has its own modal bounds
+//! ([`super::modal_response::ModalScratch::input_bounds`]), and only the inputs that fail them
+//! are re-solved, the others keep their checked modal values (a near-zero of one entry G_kj
+//! fails input j only: all 38 failing points of the issue-12 n = 400 system fail in one of
+//! their two inputs). Per column:
 //!
 //! 1. `x = V y` (`= V_r (T y)`: real V_r times the complex `T y`).
 //! 2. The residual `r = b − (sI − A) x`, computed directly with the balanced A, and the
@@ -38,17 +43,17 @@
 //! Measured: on the issue-12 n = 400 system all 38 failing points converge after one step
 //! (ω from ~2e-14 to ~3e-16) and agree with a dense LU to 1e-13 (the Hessenberg path: 4e-13);
 //! on chains of 5 and 10 lags the failing points (rescued or, where the refinement stalls, on
-//! the Hessenberg path) match Π 1/(s + j) to 1.5e-15. Cost per point O(n²·m) per step
-//! (products with A, |A|, V_r and the LU of V_r), batched: ~10 ms for the 38 points at n = 400,
-//! against the Hessenberg reduction (15 ms) plus 0.7 ms per point.
+//! the Hessenberg path) match Π 1/(s + j) to 1.5e-15. Cost per column O(n²) per step
+//! (products with A, |A|, V_r and the LU of V_r), batched: ~4 ms for the 38 columns at
+//! n = 400, against the Hessenberg reduction (15 ms) plus 0.7 ms per point.
 
-use super::modal_response::ModalForm;
+use super::modal_response::{modulus, ModalForm};
 use super::C64;
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::Solve;
 use faer::{Accum, Mat, MatRef, Par};
 
-/// Most refinement steps per point (LAPACK's `dgerfs` uses 5).
+/// Most refinement steps per column (LAPACK's `dgerfs` uses 5).
 pub const MAX_REFINEMENT_STEPS: usize = 5;
 
 /// The balanced system the residuals are measured against.
@@ -68,8 +73,8 @@ pub(super) struct StateSystem<'a> {
     pub tol: f64,
 }
 
-/// A rescued point: G (p×m row-major) and the measured componentwise backward error of its
-/// refined state solution.
+/// A rescued column: column j of G (p values) and the measured componentwise backward error of
+/// its refined state solution.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct Refined {
     pub g: Vec<C64>,
@@ -118,17 +123,16 @@ fn cabs1(z: C64) -> f64 {
     z.re.abs() + z.im.abs()
 }
 
-/// `x = V (sI − Λ)⁻¹ ỹ` for every point q and input j (column `q·m + j` of the result: real
-/// part in column 2(q·m + j), imaginary part in the next); `ytil(i, col)` is the modal
-/// right-hand side ỹ_i of that column.
-fn state_from_modal(mf: &ModalForm, s: &[C64], m: usize, ytil: impl Fn(usize, usize) -> C64) -> Mat<f64> {
+/// `x = V (sI − Λ)⁻¹ ỹ` for every column `col` (a point and one of its inputs, at the complex
+/// frequency `s[col]`: real part in column 2·col of the result, imaginary part in the next);
+/// `ytil(i, col)` is the modal right-hand side ỹ_i of that column.
+fn state_from_modal(mf: &ModalForm, s: &[C64], ytil: impl Fn(usize, usize) -> C64) -> Mat<f64> {
     let n = mf.lambda.len();
-    let kc = s.len() * m;
+    let kc = s.len();
     // Z = T y with y_i = ỹ_i / (s − λ_i): a real mode keeps y_j; a pair (j, j + 1) with
     // v_j = u + i w, v_{j+1} = u − i w gives V y = u (y_j + y_{j+1}) + w · i (y_j − y_{j+1}).
     let mut z = Mat::<f64>::zeros(n, 2 * kc);
-    for col in 0..kc {
-        let sq = s[col / m];
+    for (col, &sq) in s.iter().enumerate() {
         for &(j, w) in &mf.groups {
             let yj = ytil(j, col) / (sq - mf.lambda[j]);
             let (zj, zj1) = if w == 1 {
@@ -163,18 +167,29 @@ fn entry(x: &Mat<f64>, i: usize, col: usize) -> C64 {
     C64::new(x[(i, 2 * col)], x[(i, 2 * col + 1)])
 }
 
-/// Residuals `r = b − (sI − A) x` (same layout as `x`) and, per point, the componentwise
-/// backward error `ω = max_i |r_i| / (|sI − A| |x| + |b|)_i` over its inputs (Oettli & Prager
-/// 1964), ∞ if the point is too close to a pole by the Hessenberg path's normwise test
-/// ([`super::freq_response::CONDITION_LIMIT`]) or if anything is not finite.
-fn residual(sys: &StateSystem<'_>, abs_a: &Mat<f64>, s: &[C64], x: &Mat<f64>) -> (Mat<f64>, Vec<f64>) {
-    let (n, m) = (sys.a.nrows(), sys.b.ncols());
-    let kc = s.len() * m;
+#[inline]
+fn cmod(z: C64) -> f64 {
+    modulus(z.re, z.im)
+}
+
+/// Residuals `r = b_j − (sI − A) x` of the columns `cols` (frequency and input; same layout as
+/// `x`) and, per column, the componentwise backward error `ω = max_i |r_i| / (|sI − A| |x| +
+/// |b_j|)_i` (Oettli & Prager 1964), ∞ if the column is too close to a pole by the normwise
+/// test ‖sI − A‖∞ ‖x‖∞ / ‖b_j‖∞ > [`super::freq_response::CONDITION_LIMIT`] (a lower bound of
+/// κ∞(sI − A), as the Hessenberg path's test over all inputs) or if anything is not finite.
+fn residual(
+    sys: &StateSystem<'_>,
+    abs_a: &Mat<f64>,
+    cols: &[(C64, usize)],
+    x: &Mat<f64>,
+) -> (Mat<f64>, Vec<f64>) {
+    let n = sys.a.nrows();
+    let kc = cols.len();
     let mut r = Mat::<f64>::zeros(n, 2 * kc);
     // r ← A x (real product on the split columns), then r_i += b_i − s x_i.
     matmul(r.as_mut(), Accum::Replace, sys.a, x.as_ref(), 1.0, Par::Seq);
     // |A| |x| for the componentwise denominators.
-    let absx = Mat::<f64>::from_fn(n, kc, |i, col| entry(x, i, col).norm());
+    let absx = Mat::<f64>::from_fn(n, kc, |i, col| cmod(entry(x, i, col)));
     let mut ax = Mat::<f64>::zeros(n, kc);
     matmul(
         ax.as_mut(),
@@ -184,8 +199,8 @@ fn residual(sys: &StateSystem<'_>, abs_a: &Mat<f64>, s: &[C64], x: &Mat<f64>) ->
         1.0,
         Par::Seq,
     );
-    let mut omega = vec![0.0; s.len()];
-    for (q, &sq) in s.iter().enumerate() {
+    let mut omega = vec![0.0; kc];
+    for (col, &(sq, j)) in cols.iter().enumerate() {
         let norm_m = (0..n)
             .map(|i| {
                 let aii = sys.a[(i, i)];
@@ -195,26 +210,21 @@ fn residual(sys: &StateSystem<'_>, abs_a: &Mat<f64>, s: &[C64], x: &Mat<f64>) ->
         let (mut w, mut norm_x, mut norm_b): (f64, f64, f64) = (0.0, 0.0, 0.0);
         for i in 0..n {
             let aii = sys.a[(i, i)];
-            let mut rowx = 0.0;
-            for j in 0..m {
-                let col = q * m + j;
-                let xi = entry(x, i, col);
-                let bij = sys.b[(i, j)];
-                let ri = entry(&r, i, col) + bij - sq * xi;
-                r[(i, 2 * col)] = ri.re;
-                r[(i, 2 * col + 1)] = ri.im;
-                // (|sI − A| |x|)_i: |A||x| with the diagonal term |a_ii| replaced by |s − a_ii|.
-                let den = (ax[(i, col)] - aii.abs() * absx[(i, col)]).max(0.0)
-                    + (sq - aii).norm() * absx[(i, col)]
-                    + bij.abs();
-                let rn = ri.norm();
-                if rn > 0.0 {
-                    w = w.max(if den > 0.0 { rn / den } else { f64::INFINITY });
-                }
-                rowx += cabs1(xi);
-                norm_b = norm_b.max(bij.abs());
+            let xi = entry(x, i, col);
+            let bij = sys.b[(i, j)];
+            let ri = entry(&r, i, col) + bij - sq * xi;
+            r[(i, 2 * col)] = ri.re;
+            r[(i, 2 * col + 1)] = ri.im;
+            // (|sI − A| |x|)_i: |A||x| with the diagonal term |a_ii| replaced by |s − a_ii|.
+            let den = (ax[(i, col)] - aii.abs() * absx[(i, col)]).max(0.0)
+                + cmod(sq - aii) * absx[(i, col)]
+                + bij.abs();
+            let rn = cmod(ri);
+            if rn > 0.0 {
+                w = w.max(if den > 0.0 { rn / den } else { f64::INFINITY });
             }
-            norm_x = norm_x.max(rowx);
+            norm_x = norm_x.max(cabs1(xi));
+            norm_b = norm_b.max(bij.abs());
         }
         if !(w.is_finite() && norm_x.is_finite()) {
             w = f64::INFINITY;
@@ -222,39 +232,38 @@ fn residual(sys: &StateSystem<'_>, abs_a: &Mat<f64>, s: &[C64], x: &Mat<f64>) ->
         if norm_b > 0.0 && norm_m * norm_x / norm_b > super::freq_response::CONDITION_LIMIT {
             w = f64::INFINITY;
         }
-        omega[q] = w;
+        omega[col] = w;
     }
     (r, omega)
 }
 
-/// The columns of points `keep` (indices into the points of `x`), `m` complex columns each.
-fn select_points(x: &Mat<f64>, keep: &[usize], m: usize) -> Mat<f64> {
-    Mat::from_fn(x.nrows(), 2 * m * keep.len(), |i, c| {
-        let (q, rest) = (c / (2 * m), c % (2 * m));
-        x[(i, 2 * m * keep[q] + rest)]
-    })
+/// The columns `keep` (indices into the complex columns of `x`).
+fn select_cols(x: &Mat<f64>, keep: &[usize]) -> Mat<f64> {
+    Mat::from_fn(x.nrows(), 2 * keep.len(), |i, c| x[(i, 2 * keep[c / 2] + c % 2)])
 }
 
-/// Try to rescue the points `s` (complex frequencies) in the state coordinates (module doc):
-/// `Some` where the measured componentwise backward error of the refined state solution is
-/// ≤ `sys.tol`, `None` where the Hessenberg path must decide.
-pub(super) fn rescue(mf: &ModalForm, sys: &StateSystem<'_>, s: &[C64]) -> Vec<Option<Refined>> {
+/// Try to rescue the columns `cols` — (complex frequency s, input j), each the solve
+/// `(sI − A) x = b_j` — in the state coordinates (module doc): `Some` where the measured
+/// componentwise backward error of the refined state solution is ≤ `sys.tol`, with column j
+/// of G(s) (p values), `None` where the Hessenberg path must decide.
+pub(super) fn rescue(mf: &ModalForm, sys: &StateSystem<'_>, cols: &[(C64, usize)]) -> Vec<Option<Refined>> {
     let (n, m, p) = (sys.a.nrows(), sys.b.ncols(), sys.c.nrows());
-    let mut out: Vec<Option<Refined>> = vec![None; s.len()];
-    if s.is_empty() || n == 0 {
+    let mut out: Vec<Option<Refined>> = vec![None; cols.len()];
+    if cols.is_empty() || n == 0 {
         return out;
     }
-    // Points still open (indices into s), their state solutions and last backward errors.
-    let mut open: Vec<usize> = (0..s.len()).collect();
-    let mut prev = vec![f64::INFINITY; s.len()];
+    // Columns still open (indices into cols), their state solutions and last backward errors.
+    let mut open: Vec<usize> = (0..cols.len()).collect();
+    let mut prev = vec![f64::INFINITY; cols.len()];
     let abs_a = Mat::<f64>::from_fn(n, n, |i, j| sys.a[(i, j)].abs());
     // Below this the measured ω is the rounding of its own residual (√(n+2) ε: the typical
     // error of an (n+2)-term sum, Higham & Mary 2019); refining further cannot be seen.
     let floor = ((n + 2) as f64).sqrt() * f64::EPSILON;
-    let mut x = state_from_modal(mf, s, m, |i, col| mf.bt[i * m + col % m]);
+    let s_of = |set: &[usize]| -> Vec<C64> { set.iter().map(|&q| cols[q].0).collect() };
+    let mut x = state_from_modal(mf, &s_of(&open), |i, col| mf.bt[i * m + cols[col].1]);
     for step in 0..=MAX_REFINEMENT_STEPS {
-        let so: Vec<C64> = open.iter().map(|&q| s[q]).collect();
-        let (r, omega) = residual(sys, &abs_a, &so, &x);
+        let co: Vec<(C64, usize)> = open.iter().map(|&q| cols[q]).collect();
+        let (r, omega) = residual(sys, &abs_a, &co, &x);
         let mut still = Vec::new();
         for (k, &q) in open.iter().enumerate() {
             let w = omega[k];
@@ -271,17 +280,16 @@ pub(super) fn rescue(mf: &ModalForm, sys: &StateSystem<'_>, s: &[C64]) -> Vec<Op
             if w.is_nan() || w > floor.min(sys.tol) {
                 continue;
             }
-            // G = C x + D in the state coordinates by compensated dot products.
-            let mut g = vec![C64::new(0.0, 0.0); p * m];
-            for i in 0..p {
-                for j in 0..m {
+            // Column j of G = C x + D in the state coordinates by compensated dot products.
+            let j = cols[q].1;
+            let g: Vec<C64> = (0..p)
+                .map(|i| {
                     let d = sys.d[i * m + j];
-                    let col = k * m + j;
-                    let re = dot2(d, (0..n).map(|l| (sys.c[(i, l)], x[(l, 2 * col)])));
-                    let im = dot2(0.0, (0..n).map(|l| (sys.c[(i, l)], x[(l, 2 * col + 1)])));
-                    g[i * m + j] = C64::new(re, im);
-                }
-            }
+                    let re = dot2(d, (0..n).map(|l| (sys.c[(i, l)], x[(l, 2 * k)])));
+                    let im = dot2(0.0, (0..n).map(|l| (sys.c[(i, l)], x[(l, 2 * k + 1)])));
+                    C64::new(re, im)
+                })
+                .collect();
             if g.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
                 out[q] = Some(Refined { g, backward: w });
             }
@@ -289,9 +297,9 @@ pub(super) fn rescue(mf: &ModalForm, sys: &StateSystem<'_>, s: &[C64]) -> Vec<Op
         if still.is_empty() {
             break;
         }
-        // Correction δx = V (sI − Λ)⁻¹ T⁻¹ V_r⁻¹ r for the open points; T⁻¹ = ½[[1, −i], [1, i]]
+        // Correction δx = V (sI − Λ)⁻¹ T⁻¹ V_r⁻¹ r for the open columns; T⁻¹ = ½[[1, −i], [1, i]]
         // per pair: ỹ_j = (q_j − i q_{j+1}) / 2, ỹ_{j+1} = (q_j + i q_{j+1}) / 2.
-        let rs = select_points(&r, &still, m);
+        let rs = select_cols(&r, &still);
         let qv = mf.lu.solve(&rs);
         let pair_first: Vec<Option<bool>> = {
             let mut v = vec![None; n];
@@ -303,8 +311,8 @@ pub(super) fn rescue(mf: &ModalForm, sys: &StateSystem<'_>, s: &[C64]) -> Vec<Op
             }
             v
         };
-        let sv: Vec<C64> = still.iter().map(|&k| so[k]).collect();
-        let dx = state_from_modal(mf, &sv, m, |i, col| match pair_first[i] {
+        let sv: Vec<C64> = still.iter().map(|&k| co[k].0).collect();
+        let dx = state_from_modal(mf, &sv, |i, col| match pair_first[i] {
             None => entry(&qv, i, col),
             Some(first) => {
                 let (qj, qj1) = if first {
@@ -320,7 +328,7 @@ pub(super) fn rescue(mf: &ModalForm, sys: &StateSystem<'_>, s: &[C64]) -> Vec<Op
                 }
             }
         });
-        x = select_points(&x, &still, m) + dx;
+        x = select_cols(&x, &still) + dx;
         open = still.iter().map(|&k| open[k]).collect();
     }
     out
