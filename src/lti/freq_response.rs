@@ -159,6 +159,8 @@ pub struct FreqResponseEvaluator {
     d: Vec<f64>,
     /// Σ_l |a_il| per row of the balanced A (for ‖sI − A‖∞ of the rescued modal points).
     row_abs: Vec<f64>,
+    /// |A| of the balanced A entry by entry, built on the first rescue of failing modal points.
+    abs_a: OnceLock<Mat<f64>>,
     hess: OnceLock<HessForm>,
     modal: OnceLock<Option<ModalForm>>,
     /// The original system, for the dense fallback.
@@ -188,6 +190,7 @@ impl FreqResponseEvaluator {
             c_bal,
             d: row_major(&sys.d),
             row_abs,
+            abs_a: OnceLock::new(),
             hess: OnceLock::new(),
             modal: OnceLock::new(),
             sys: sys.clone(),
@@ -445,6 +448,10 @@ impl FreqResponseEvaluator {
                     c: self.c_bal.as_ref(),
                     d: &self.d,
                     row_abs: &self.row_abs,
+                    abs_a: self
+                        .abs_a
+                        .get_or_init(|| Mat::from_fn(self.n, self.n, |i, j| self.a_bal[(i, j)].abs()))
+                        .as_ref(),
                     tol: self.tol,
                 };
                 let rescued = rescue(mf, &sys, &cols);

@@ -69,6 +69,8 @@ pub(super) struct StateSystem<'a> {
     pub d: &'a [f64],
     /// Σ_l |a_il| per row, for ‖sI − A‖∞ in O(n) per point.
     pub row_abs: &'a [f64],
+    /// |A| entry by entry (n×n), for the componentwise denominators |sI − A| |x|.
+    pub abs_a: MatRef<'a, f64>,
     /// Largest componentwise backward error accepted (the Hessenberg path's threshold).
     pub tol: f64,
 }
@@ -177,12 +179,7 @@ fn cmod(z: C64) -> f64 {
 /// |b_j|)_i` (Oettli & Prager 1964), ∞ if the column is too close to a pole by the normwise
 /// test ‖sI − A‖∞ ‖x‖∞ / ‖b_j‖∞ > [`super::freq_response::CONDITION_LIMIT`] (a lower bound of
 /// κ∞(sI − A), as the Hessenberg path's test over all inputs) or if anything is not finite.
-fn residual(
-    sys: &StateSystem<'_>,
-    abs_a: &Mat<f64>,
-    cols: &[(C64, usize)],
-    x: &Mat<f64>,
-) -> (Mat<f64>, Vec<f64>) {
+fn residual(sys: &StateSystem<'_>, cols: &[(C64, usize)], x: &Mat<f64>) -> (Mat<f64>, Vec<f64>) {
     let n = sys.a.nrows();
     let kc = cols.len();
     let mut r = Mat::<f64>::zeros(n, 2 * kc);
@@ -194,7 +191,7 @@ fn residual(
     matmul(
         ax.as_mut(),
         Accum::Replace,
-        abs_a.as_ref(),
+        sys.abs_a,
         absx.as_ref(),
         1.0,
         Par::Seq,
@@ -255,7 +252,6 @@ pub(super) fn rescue(mf: &ModalForm, sys: &StateSystem<'_>, cols: &[(C64, usize)
     // Columns still open (indices into cols), their state solutions and last backward errors.
     let mut open: Vec<usize> = (0..cols.len()).collect();
     let mut prev = vec![f64::INFINITY; cols.len()];
-    let abs_a = Mat::<f64>::from_fn(n, n, |i, j| sys.a[(i, j)].abs());
     // Below this the measured ω is the rounding of its own residual (√(n+2) ε: the typical
     // error of an (n+2)-term sum, Higham & Mary 2019); refining further cannot be seen.
     let floor = ((n + 2) as f64).sqrt() * f64::EPSILON;
@@ -263,7 +259,7 @@ pub(super) fn rescue(mf: &ModalForm, sys: &StateSystem<'_>, cols: &[(C64, usize)
     let mut x = state_from_modal(mf, &s_of(&open), |i, col| mf.bt[i * m + cols[col].1]);
     for step in 0..=MAX_REFINEMENT_STEPS {
         let co: Vec<(C64, usize)> = open.iter().map(|&q| cols[q]).collect();
-        let (r, omega) = residual(sys, &abs_a, &co, &x);
+        let (r, omega) = residual(sys, &co, &x);
         let mut still = Vec::new();
         for (k, &q) in open.iter().enumerate() {
             let w = omega[k];

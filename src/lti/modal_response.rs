@@ -439,7 +439,7 @@ impl ModalForm {
                 col.backward = f64::INFINITY;
                 f64::INFINITY
             } else if sa > 0.0 {
-                let f = gamma * sa / g.norm();
+                let f = gamma * sa / modulus(g.re, g.im);
                 if f.is_finite() {
                     f
                 } else {
