@@ -2,10 +2,11 @@
 //! eigendecomposition of the balanced A by faer's `Mat::eigen`), `B̃ = V⁻¹ B`, `C̃ = C V`:
 //! after the O(n³) decomposition, O(n·m·p) per frequency instead of the Hessenberg path's O(n²·m).
 //!
-//! Trust, per frequency, by two checks; the modal value of a point that fails either is not
-//! used: the point is re-solved in the state coordinates by iterative refinement with a measured
-//! componentwise backward error ([`super::modal_refine`]), and where that does not converge, on
-//! the Hessenberg path (which has its own check and the dense fallback):
+//! Trust, per frequency and input column j (each input is its own solve `(sI − A) x = b_j`), by
+//! two checks; the modal value of a column that fails either is not used: the column is
+//! re-solved in the state coordinates by iterative refinement with a measured componentwise
+//! backward error ([`super::modal_refine`]), and where that does not converge, the point on the
+//! Hessenberg path (which has its own check and the dense fallback):
 //!
 //! 1. A rigorous right-hand-side backward-error bound. With the measured eigenvector residuals
 //!    `e_i = ‖A v_i − λ_i v_i‖₂` and the measured error of forming B̃, `β_j = ‖V B̃_j − b_j‖₂`,
