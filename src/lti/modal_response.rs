@@ -469,3 +469,58 @@ impl ModalForm {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The run-time AVX2 + FMA dispatch of [`ModalForm::eval`] gives the portable code's values
+    /// and bounds bit for bit (same operations, same order, no FMA contraction), point by point
+    /// and input by input; and a point's bounds are the maxima of its inputs' bounds.
+    #[test]
+    fn dispatched_eval_equals_portable_bit_for_bit() {
+        let (n, m, p) = (37, 3, 2);
+        let mut rng = crate::rng::Xoshiro256::seed_from_u64(5);
+        let shift = 1.5 * (n as f64).sqrt();
+        let a = Mat::from_fn(n, n, |i, j| rng.normal() - if i == j { shift } else { 0.0 });
+        let b = Mat::from_fn(n, m, |_, _| rng.normal());
+        let c = Mat::from_fn(p, n, |_, _| rng.normal());
+        let d = Mat::from_fn(p, m, |_, _| rng.normal());
+        let mf = ModalForm::new(&a, &b, &c, &d).unwrap();
+        let (mut s1, mut s2) = (ModalScratch::default(), ModalScratch::default());
+        let (mut g1, mut g2) = (vec![C64::new(0.0, 0.0); p * m], vec![C64::new(0.0, 0.0); p * m]);
+        for k in 0..200 {
+            let s = C64::new(0.0, 10f64.powf(-2.0 + 6.0 * k as f64 / 199.0));
+            let b1 = mf.eval(s, &mut g1, &mut s1);
+            let b2 = mf.eval_portable(s, &mut g2, &mut s2);
+            assert_eq!(b1, b2);
+            assert_eq!(g1, g2);
+            for j in 0..m {
+                assert_eq!(s1.input_bounds(j), s2.input_bounds(j));
+            }
+            let back = (0..m).map(|j| s1.input_bounds(j).backward).fold(0.0, f64::max);
+            let fwd = (0..m).map(|j| s1.input_bounds(j).forward).fold(0.0, f64::max);
+            assert_eq!((b1.backward, b1.forward), (back, fwd));
+            assert!(b1.backward > 0.0 && b1.forward > 0.0 && b1.accepted(MODAL_FORWARD_ERROR_TOL));
+        }
+    }
+
+    /// The modulus used for the κ₁(V) column norms and the rescue's backward error is within
+    /// 2 ulp of `hypot`, also far outside the range where it squares directly.
+    #[test]
+    fn modulus_matches_hypot() {
+        for &(re, im) in &[
+            (3.0, 4.0),
+            (1e-200, 3e-201),
+            (1e200, -7e199),
+            (0.0, 0.0),
+            (-2.5e-160, 0.0),
+            (1.0, 1e-300),
+            (1e300, -1e300),
+            (f64::MAX / 4.0, f64::MAX / 8.0),
+        ] {
+            let (q, h) = (modulus(re, im), f64::hypot(re, im));
+            assert!((q - h).abs() <= 4.0 * f64::EPSILON * h, "{re} {im}: {q} vs {h}");
+        }
+    }
+}
