@@ -42,21 +42,7 @@ fn fe_and_matrix_form_identical() {
     let text = to_matrix_toml(&fe).unwrap();
     let mx = rotor_from_toml_str(&text, "export.toml").unwrap();
     assert_eq!(fe.n_dof(), 28);
-    for (a, b) in [
-        (&fe.mass, &mx.mass),
-        (&fe.damping, &mx.damping),
-        (&fe.gyroscopic, &mx.gyroscopic),
-        (&fe.stiffness, &mx.stiffness),
-        (&fe.bearing_jacobian, &mx.bearing_jacobian),
-    ] {
-        assert_eq!(a.nrows(), b.nrows());
-        for i in 0..a.nrows() {
-            for j in 0..a.ncols() {
-                assert_eq!(a[(i, j)], b[(i, j)]);
-            }
-        }
-    }
-    assert_eq!(fe.unbalance, mx.unbalance);
+    same_matrices(&fe, &mx);
     let w = 4000.0 * std::f64::consts::PI / 30.0;
     let a = modes_at(&fe, hydrorotor::units::RadPerS(w)).unwrap();
     let b = modes_at(&mx, hydrorotor::units::RadPerS(w)).unwrap();

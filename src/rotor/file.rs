@@ -455,22 +455,7 @@ impl MatrixRotor {
             unbalance_re: Some(model.unbalance.iter().map(|c| c.re).collect()),
             unbalance_im: Some(model.unbalance.iter().map(|c| c.im).collect()),
             dof_names: Some(model.dof_names.clone()),
-            speed_term: model
-                .speed_terms
-                .iter()
-                .map(|t| MatrixSpeedTerm {
-                    name: t.name.clone(),
-                    map: map_entries(&t.map),
-                    speeds_hz: t
-                        .speeds_rad_s
-                        .iter()
-                        .map(|w| w / (2.0 * std::f64::consts::PI))
-                        .collect(),
-                    stiffness_n_m: t.stiffness.clone(),
-                    damping_ns_m: t.damping.clone(),
-                    interpolation: t.interpolation,
-                })
-                .collect(),
+            speed_term: speed_terms_in_file(&model.speed_terms, map_entries),
         }
     }
 
@@ -487,24 +472,28 @@ impl MatrixRotor {
             unbalance_re: Some(model.unbalance.iter().map(|c| c.re).collect()),
             unbalance_im: Some(model.unbalance.iter().map(|c| c.im).collect()),
             dof_names: Some(model.dof_names.clone()),
-            speed_term: model
-                .speed_terms
-                .iter()
-                .map(|t| MatrixSpeedTerm {
-                    name: t.name.clone(),
-                    map: rows(&t.map).into(),
-                    speeds_hz: t
-                        .speeds_rad_s
-                        .iter()
-                        .map(|w| w / (2.0 * std::f64::consts::PI))
-                        .collect(),
-                    stiffness_n_m: t.stiffness.clone(),
-                    damping_ns_m: t.damping.clone(),
-                    interpolation: t.interpolation,
-                })
-                .collect(),
+            speed_term: speed_terms_in_file(&model.speed_terms, |m| rows(m).into()),
         })
     }
+}
+
+/// The speed terms as the file writes them, each map by `map` (rows or entries).
+fn speed_terms_in_file(terms: &[SpeedTerm], map: impl Fn(&Mat<f64>) -> FileMatrix) -> Vec<MatrixSpeedTerm> {
+    terms
+        .iter()
+        .map(|t| MatrixSpeedTerm {
+            name: t.name.clone(),
+            map: map(&t.map),
+            speeds_hz: t
+                .speeds_rad_s
+                .iter()
+                .map(|w| w / (2.0 * std::f64::consts::PI))
+                .collect(),
+            stiffness_n_m: t.stiffness.clone(),
+            damping_ns_m: t.damping.clone(),
+            interpolation: t.interpolation,
+        })
+        .collect()
 }
 
 /// Which form a rotor file is in.
