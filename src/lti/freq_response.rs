@@ -901,6 +901,13 @@ mod tests {
             .collect()
     }
 
+    /// The issue's grid, logspace(0, 4, 1000) rad/s, in Hz.
+    fn issue_freqs_hz() -> Vec<f64> {
+        (0..1000)
+            .map(|k| 10f64.powf(4.0 * k as f64 / 999.0) / (2.0 * std::f64::consts::PI))
+            .collect()
+    }
+
     #[test]
     fn rescued_modal_points_agree_with_hessenberg_and_dense() {
         // An issue-12 system (n = 200, seed 1) at logspace(0, 4, 1000) rad/s: 40 points fail the
@@ -909,9 +916,7 @@ mod tests {
         // none needs the Hessenberg path. Their values agree with a dense LU and with the
         // Hessenberg path to 1e-10, as the modal ones do (issue 12).
         let sys = issue_system(200, 1);
-        let freqs: Vec<f64> = (0..1000)
-            .map(|k| 10f64.powf(4.0 * k as f64 / 999.0) / (2.0 * std::f64::consts::PI))
-            .collect();
+        let freqs = issue_freqs_hz();
         let ev = FreqResponseEvaluator::new(&sys);
         let failed = modal_failures(&ev, &freqs);
         let auto = ev.eval_hz(&freqs).unwrap();
@@ -961,9 +966,7 @@ mod tests {
         // keeps its modal value bit for bit, the failing one is re-solved in the state
         // coordinates, and both agree with a dense LU to 1e-10.
         let sys = issue_system(200, 1);
-        let freqs: Vec<f64> = (0..1000)
-            .map(|k| 10f64.powf(4.0 * k as f64 / 999.0) / (2.0 * std::f64::consts::PI))
-            .collect();
+        let freqs = issue_freqs_hz();
         let ev = FreqResponseEvaluator::new(&sys);
         let mf = ev.modal_form().unwrap();
         let auto = ev.eval_hz(&freqs).unwrap();

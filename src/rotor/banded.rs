@@ -389,12 +389,26 @@ trait SubScaled<T: BandScalar>: Copy {
     /// zero), a[start + q·step + 1 ..= start + q·step + l.len()] −= l·u.
     #[inline(always)]
     fn rank1_update(self, a: &mut [T], l: &[T], start: usize, step: usize, ncols: usize) {
-        for q in 0..ncols {
-            let off = start + q * step;
-            let u = a[off];
-            if u != T::ZERO {
-                self.sub_scaled(&mut a[off + 1..=off + l.len()], l, u);
-            }
+        rank1_by_columns(self, a, l, start, step, ncols)
+    }
+}
+
+/// [`SubScaled::rank1_update`] column by column with `kernel`'s `sub_scaled` (the default, and
+/// the vector kernel's fallback for a long or out-of-range column).
+#[inline(always)]
+fn rank1_by_columns<T: BandScalar>(
+    kernel: impl SubScaled<T>,
+    a: &mut [T],
+    l: &[T],
+    start: usize,
+    step: usize,
+    ncols: usize,
+) {
+    for q in 0..ncols {
+        let off = start + q * step;
+        let u = a[off];
+        if u != T::ZERO {
+            kernel.sub_scaled(&mut a[off + 1..=off + l.len()], l, u);
         }
     }
 }
@@ -478,14 +492,7 @@ mod avx2 {
             // (the raw accesses below rely on it)
             let last = start + (ncols - 1) * step + km;
             if km > 8 || last >= a.len() {
-                for q in 0..ncols {
-                    let off = start + q * step;
-                    let u = a[off];
-                    if u != C::new(0.0, 0.0) {
-                        self.sub_scaled(&mut a[off + 1..=off + km], l, u);
-                    }
-                }
-                return;
+                return super::rank1_by_columns(self, a, l, start, step, ncols);
             }
             // SAFETY: AVX2 and FMA are present (the token); l has km ≤ 8 entries, and
             // start + q·step + km < a.len() for every q < ncols (checked above).

@@ -125,7 +125,7 @@ pub enum FileMatrix {
 }
 
 /// The entries form of a [`FileMatrix`]: `values[k]` at (`rows[k]`, `cols[k]`), 0-based.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MatrixEntries {
     /// Row index of each entry.
@@ -134,6 +134,15 @@ pub struct MatrixEntries {
     pub cols: Vec<usize>,
     /// Value of each entry.
     pub values: Vec<f64>,
+}
+
+impl MatrixEntries {
+    /// Append `value` at (`row`, `col`).
+    pub fn push(&mut self, row: usize, col: usize, value: f64) {
+        self.rows.push(row);
+        self.cols.push(col);
+        self.values.push(value);
+    }
 }
 
 impl From<Vec<Vec<f64>>> for FileMatrix {
@@ -413,33 +422,21 @@ impl MatrixRotor {
     /// pattern are left out; J_L stays in rows (2×f).
     pub fn from_sparse(model: &SparseRotor) -> Self {
         let f = model.n_dof();
-        let mut e: [MatrixEntries; 4] = std::array::from_fn(|_| MatrixEntries {
-            rows: Vec::new(),
-            cols: Vec::new(),
-            values: Vec::new(),
-        });
+        let mut e: [MatrixEntries; 4] = Default::default();
         model.for_each_entry(|i, j, v| {
             for (k, &x) in v.iter().enumerate() {
                 if x != 0.0 {
-                    e[k].rows.push(i);
-                    e[k].cols.push(j);
-                    e[k].values.push(x);
+                    e[k].push(i, j, x);
                 }
             }
         });
         let [mass, damping, gyroscopic, stiffness] = e.map(FileMatrix::Entries);
         let map_entries = |m: &Mat<f64>| {
-            let mut out = MatrixEntries {
-                rows: Vec::new(),
-                cols: Vec::new(),
-                values: Vec::new(),
-            };
+            let mut out = MatrixEntries::default();
             for i in 0..m.nrows() {
                 for j in 0..m.ncols() {
                     if m[(i, j)] != 0.0 {
-                        out.rows.push(i);
-                        out.cols.push(j);
-                        out.values.push(m[(i, j)]);
+                        out.push(i, j, m[(i, j)]);
                     }
                 }
             }

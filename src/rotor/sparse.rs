@@ -11,7 +11,7 @@
 //! Speed-dependent bearing terms keep the [`SpeedTerm`] of the dense model (T is f×2, O(N));
 //! their entries T·K_b(Ω)·Tᵀ are added on the pattern positions of the non-zero rows of T.
 
-use super::banded::{BandLu, BandPlan};
+use super::banded::{BandLu, BandPlan, BandScalar};
 use super::model::{RotorModel, SpeedTerm};
 use crate::error::{Error, Result};
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
@@ -358,7 +358,7 @@ impl SparseRotor {
         let s2 = s * s;
         let mut z: Vec<Complex64> = (0..self.nnz())
             .map(|p| {
-                let pv = self.damping[p] + speed_rad_s * self.gyroscopic[p];
+                let pv = self.damping_value(p, speed_rad_s);
                 self.stiffness[p] + s * pv + s2 * self.mass[p]
             })
             .collect();
@@ -366,37 +366,30 @@ impl SparseRotor {
         z
     }
 
-    /// Add Z(s) at spin `speed_rad_s` into `out`: the value of pattern position p goes to
-    /// `out[slots[p]]` (a banded storage, for instance).
-    pub fn dynamic_stiffness_scatter(
-        &self,
-        s: Complex64,
-        speed_rad_s: f64,
-        slots: &[usize],
-        out: &mut [Complex64],
-    ) {
-        let s2 = s * s;
-        for (p, &q) in slots.iter().enumerate() {
-            let pv = self.damping[p] + speed_rad_s * self.gyroscopic[p];
-            out[q] += self.stiffness[p] + s * pv + s2 * self.mass[p];
-        }
-        self.add_speed_terms(s, speed_rad_s, |p, v| out[slots[p]] += v);
+    /// P(Ω) = D + Ω·G at pattern position `p` (without the speed terms).
+    #[inline(always)]
+    fn damping_value(&self, p: usize, speed_rad_s: f64) -> f64 {
+        self.damping[p] + speed_rad_s * self.gyroscopic[p]
     }
 
-    /// As [`SparseRotor::dynamic_stiffness_scatter`] at a real s = `sigma` (Z(σ) is real).
-    pub fn dynamic_stiffness_scatter_real(
+    /// Add Z(s) at spin `speed_rad_s` into `out`: the value of pattern position p goes to
+    /// `out[slots[p]]` (a banded storage, for instance). `s` complex, or real (a real shift:
+    /// Z(σ) is real).
+    pub fn dynamic_stiffness_scatter<T: super::krylov::Field>(
         &self,
-        sigma: f64,
+        s: T,
         speed_rad_s: f64,
         slots: &[usize],
-        out: &mut [f64],
-    ) {
-        let s2 = sigma * sigma;
+        out: &mut [T],
+    ) where
+        f64: std::ops::Add<T, Output = T>,
+    {
+        let s2 = s * s;
         for (p, &q) in slots.iter().enumerate() {
-            let pv = self.damping[p] + speed_rad_s * self.gyroscopic[p];
-            out[q] += self.stiffness[p] + sigma * pv + s2 * self.mass[p];
+            let pv = self.damping_value(p, speed_rad_s);
+            out[q] += self.stiffness[p] + s * pv + s2 * self.mass[p];
         }
-        self.speed_term_entries(speed_rad_s, |p, k, c| out[slots[p]] += k + sigma * c);
+        self.speed_term_entries(speed_rad_s, |p, k, c| out[slots[p]] += k + s * c);
     }
 
     /// The speed terms T·(K_b(Ω) + s·C_b(Ω))·Tᵀ, entry by entry: `add(pattern position, value)`.
@@ -438,7 +431,7 @@ impl SparseRotor {
     /// the bearing tables.
     pub fn shifted_damping_values<T: super::krylov::Field>(&self, sigma: T, speed_rad_s: f64) -> Vec<T> {
         let mut pv: Vec<f64> = (0..self.mass.len())
-            .map(|p| self.damping[p] + speed_rad_s * self.gyroscopic[p])
+            .map(|p| self.damping_value(p, speed_rad_s))
             .collect();
         self.speed_term_entries(speed_rad_s, |p, _, c| pv[p] += c);
         pv.iter()
@@ -475,7 +468,7 @@ impl SparseRotor {
             col.iter_mut().for_each(|c| *c = 0.0);
             for p in self.col_ptr[j]..self.col_ptr[j + 1] {
                 col[0] += self.mass[p].abs();
-                col[1] += (self.damping[p] + speed_rad_s * self.gyroscopic[p]).abs();
+                col[1] += (self.damping_value(p, speed_rad_s)).abs();
                 col[2] += self.stiffness[p].abs();
             }
             for k in 0..3 {
@@ -705,7 +698,7 @@ impl<'a> ZSolver<'a> {
         };
         let mut lu = BandLu::<f64>::new(plan);
         self.model
-            .dynamic_stiffness_scatter_real(sigma, speed_rad_s, slots, lu.storage_mut());
+            .dynamic_stiffness_scatter(sigma, speed_rad_s, slots, lu.storage_mut());
         Some(
             lu.factor()
                 .map_err(|j| {
@@ -723,21 +716,8 @@ impl<'a> ZSolver<'a> {
 
 impl RealZFactor<'_> {
     /// Solve Z x = b in place (real); `false` if the result is not finite.
-    pub fn solve_in_place(&self, b: &mut [f64], scratch: &mut Vec<f64>) -> bool {
-        match &self.plan.new_of {
-            None => self.lu.solve_in_place(b),
-            Some(p) => {
-                scratch.clear();
-                scratch.resize(b.len(), 0.0);
-                for (i, &bi) in b.iter().enumerate() {
-                    scratch[p[i]] = bi;
-                }
-                self.lu.solve_in_place(scratch);
-                for (i, bi) in b.iter_mut().enumerate() {
-                    *bi = scratch[p[i]];
-                }
-            }
-        }
+    pub fn solve_in_place(&self, b: &mut [f64]) -> bool {
+        band_solve(&self.lu, self.plan, b, 0, 0);
         b.iter().all(|v| v.is_finite())
     }
 }
@@ -793,11 +773,11 @@ impl ZFactor<'_> {
 
 /// [`BandLu::solve_range_in_place`] of `b` given in the model's numbering: through the band
 /// order when the plan renumbers (`b_from`, `keep_from` are positions in the band order).
-fn band_solve(lu: &BandLu, plan: &BandPlan, b: &mut [Complex64], b_from: usize, keep_from: usize) {
+fn band_solve<T: BandScalar>(lu: &BandLu<T>, plan: &BandPlan, b: &mut [T], b_from: usize, keep_from: usize) {
     match &plan.new_of {
         None => lu.solve_range_in_place(b, b_from, keep_from),
         Some(p) => {
-            let mut x = vec![Complex64::new(0.0, 0.0); b.len()];
+            let mut x = vec![T::ZERO; b.len()];
             for (i, &bi) in b.iter().enumerate() {
                 x[p[i]] = bi;
             }

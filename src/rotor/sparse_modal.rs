@@ -119,18 +119,11 @@ pub fn modes_sparse(
         let pairs = if sigma.im == 0.0 {
             // a real shift: real operator, real Krylov vectors, a real factor where banded
             let mut scratch = Vec::with_capacity(f);
-            let mut cscratch = Vec::with_capacity(f);
-            let real_run = match &real_factor {
-                Some(Ok(rf)) => {
-                    let mut solve = |y: &mut [f64]| rf.solve_in_place(y, &mut scratch);
-                    shift_invert_pairs(model, sigma.re, speed_rad_s, &mut solve, &opts)
-                }
-                _ => {
-                    let mut solve = |y: &mut [f64]| factor.solve_real_in_place(y, &mut cscratch);
-                    shift_invert_pairs(model, sigma.re, speed_rad_s, &mut solve, &opts)
-                }
+            let mut solve = |y: &mut [f64]| match &real_factor {
+                Some(Ok(rf)) => rf.solve_in_place(y),
+                _ => factor.solve_real_in_place(y, &mut scratch),
             };
-            match real_run {
+            match shift_invert_pairs(model, sigma.re, speed_rad_s, &mut solve, &opts) {
                 Ok(p) => p,
                 // a nearly double eigenvalue that does not settle in real arithmetic (or any
                 // other failure): the complex iteration, which keeps converged Schur blocks
@@ -219,8 +212,6 @@ pub fn mode_by_newton(
     }
     let mut lam = lam0;
     let mut x: Vec<C> = guide.shape.iter().map(|c| c / nx).collect();
-    let zeros = vec![C::new(0.0, 0.0); f];
-    let mut w = vec![C::new(0.0, 0.0); f];
     let target = guide.residual.max(1e-14);
     let residual_of = |lam: C, x: &[C]| {
         let z = model.dynamic_stiffness_values(lam, speed_rad_s);
@@ -230,10 +221,8 @@ pub fn mode_by_newton(
         let Ok(fz) = solver.factor(lam, speed_rad_s, "Newton step") else {
             return Ok(None);
         };
-        // w = T(λ)⁻¹ T′(λ) x, T′(λ) = P + 2λM
-        let shifted = model.shifted_damping_values(2.0 * lam, speed_rad_s);
-        model.apply_shift_invert_rhs(&shifted, &x, &zeros, &mut w);
-        w.iter_mut().for_each(|v| *v = -*v);
+        // w = T(λ)⁻¹ T′(λ) x, T′(λ) = P + 2λM (its values on the pattern)
+        let mut w = model.apply_values(&model.shifted_damping_values(2.0 * lam, speed_rad_s), &x);
         if !fz.solve_in_place(&mut w) {
             return Ok(None);
         }
